@@ -1,0 +1,71 @@
+#include "ripples/analysis/bed_profile.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ripples {
+
+real sphere_slab_volume(real zc, real r, real z1, real z2) {
+  const real a = std::max(z1 - zc, -r), b = std::min(z2 - zc, r);
+  if (b <= a) return 0;
+  auto prim = [r](real u) { return r * r * u - u * u * u / 3; };
+  return real(M_PI) * (prim(b) - prim(a));
+}
+
+Profile volume_fraction_profile(const Grains& g, real lx, real dz, real zmax, bool include_fixed) {
+  Profile p;
+  p.dz = dz;
+  const auto nbins = static_cast<std::size_t>(std::ceil(zmax / dz));
+  p.phi.assign(nbins, 0);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (g.fixed[i] && !include_fixed) continue;
+    const real zc = g.z[i], r = g.radius[i];
+    const auto k0 = static_cast<std::ptrdiff_t>(std::floor((zc - r) / dz));
+    const auto k1 = static_cast<std::ptrdiff_t>(std::floor((zc + r) / dz));
+    for (std::ptrdiff_t k = std::max<std::ptrdiff_t>(k0, 0);
+         k <= k1 && k < static_cast<std::ptrdiff_t>(nbins); ++k)
+      p.phi[k] += sphere_slab_volume(zc, r, k * dz, (k + 1) * dz);
+  }
+  for (auto& v : p.phi) v /= lx * 1 * dz;
+  return p;
+}
+
+BedMeasure measure_bed(const Profile& prof, real z_lo, real margin) {
+  BedMeasure m;
+  const std::size_t n = prof.phi.size();
+  auto bin = [&](real z) { return std::min(n, static_cast<std::size_t>(std::max<real>(z, 0) / prof.dz)); };
+  // First guess of the surface: the highest bin above half the maximum.
+  const real peak = *std::max_element(prof.phi.begin(), prof.phi.end());
+  std::size_t top = bin(z_lo);
+  for (std::size_t k = bin(z_lo); k < n; ++k)
+    if (prof.phi[k] > 0.5 * peak) top = k;
+  const real guess = prof.z_centre(top);
+  // phi_b: mean over the bulk, away from the floor and the surface.
+  real sum = 0;
+  std::size_t cnt = 0;
+  for (std::size_t k = bin(z_lo); k < bin(guess - margin); ++k) {
+    sum += prof.phi[k];
+    ++cnt;
+  }
+  m.phi_b = cnt ? sum / static_cast<real>(cnt) : peak;
+  // Surface: first crossing of phi_b/2 from above, scanning up from the bulk.
+  const real half = 0.5 * m.phi_b;
+  m.surface = guess;
+  for (std::size_t k = bin(guess - margin); k + 1 < n; ++k) {
+    if (prof.phi[k] >= half && prof.phi[k + 1] < half) {
+      const real f = (prof.phi[k] - half) / (prof.phi[k] - prof.phi[k + 1]);
+      m.surface = prof.z_centre(k) + f * prof.dz;
+      break;
+    }
+  }
+  return m;
+}
+
+real grain_volume(const Grains& g, bool include_fixed) {
+  real v = 0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (include_fixed || !g.fixed[i]) v += real(M_PI) / 6 * std::pow(2 * g.radius[i], 3);
+  return v;
+}
+
+}  // namespace ripples

@@ -1,0 +1,38 @@
+// Measurements of a bed at rest: the volume fraction profile phi(z) and the bed surface.
+//
+// phi(z) is computed exactly: each sphere contributes the volume of its slice between the two
+// planes of a bin, pi [r^2 u - u^3/3] between the cut heights u relative to its centre, divided by
+// the bin volume L_x * 1 d * dz (the box is one grain diameter thick in y, MODEL.md "Domain").
+#pragma once
+
+#include <vector>
+
+#include "ripples/core/grains.hpp"
+
+namespace ripples {
+
+// Volume of the part of a sphere (centre zc, radius r) between the planes z1 < z2.
+real sphere_slab_volume(real zc, real r, real z1, real z2);
+
+struct Profile {
+  real dz = 0;
+  std::vector<real> phi;  // phi[k] over [k dz, (k+1) dz)
+  real z_centre(std::size_t k) const { return (static_cast<real>(k) + real(0.5)) * dz; }
+};
+
+// include_fixed: count the glued floor grains too.
+Profile volume_fraction_profile(const Grains& g, real lx, real dz, real zmax, bool include_fixed);
+
+struct BedMeasure {
+  real phi_b = 0;      // mean volume fraction inside the bed (between z_lo and z_hi)
+  real surface = 0;    // height where phi falls to phi_b / 2, interpolated
+};
+
+// phi_b is the mean of phi over [z_lo, surface_guess - margin] and the surface is the first height
+// above z_lo where phi drops below phi_b/2. Works for a flat bed at rest.
+BedMeasure measure_bed(const Profile& prof, real z_lo, real margin);
+
+// Total volume of the grains (free only, or all).
+real grain_volume(const Grains& g, bool include_fixed);
+
+}  // namespace ripples

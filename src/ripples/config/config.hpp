@@ -1,0 +1,108 @@
+// The effective configuration of a run: every parameter, in simulation units (d, sqrt(d/g), m).
+// Defaults are the built-in default case; docs/config.md documents every key.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ripples/core/real.hpp"
+
+namespace ripples {
+
+// Raised for any bad configuration; the CLI turns it into exit code 2.
+struct ConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum class FloorKind { rough, flat };
+enum class BedSource { pour, file, grains };  // pour a new bed, load a saved one, list grains
+enum class BedShape { flat, sine };
+
+struct DomainConfig {
+  real lx = 150;        // [d] periodic length along x (wind direction)
+  real height = 1000;   // [d] reflecting top wall
+  FloorKind floor = FloorKind::rough;
+};
+
+struct GrainSizeConfig {
+  std::string distribution = "uniform";  // "uniform" or "mono"
+  real diameter_min = 0.8;                // [d]
+  real diameter_max = 1.2;                // [d]
+};
+
+struct ContactConfig {
+  real kn = 5000;       // [m g/d] normal stiffness (DAC12)
+  real gamma_n = 4.7;   // [m sqrt(g/d)] normal damping coefficient (DAC12), force = kn delta + gamma_n d(delta)/dt
+  real kt = 5000.0 * 2 / 7;  // [m g/d] tangential stiffness
+  real gamma_t = 4.7 / 2;    // [m sqrt(g/d)] tangential damping coefficient
+  real mu = 0.5;              // Coulomb friction coefficient
+};
+
+struct TimeConfig {
+  real dt = 0;              // [sqrt(d/g)] 0 means automatic: dt = t_c / steps_per_contact
+  real steps_per_contact = 30;
+  real duration = 20;       // [sqrt(d/g)] simulated time of `ripples run` after the bed is ready
+};
+
+struct NeighborConfig {
+  real skin = 0.2;  // [d] Verlet skin
+};
+
+struct ExplicitGrain {
+  real diameter = 1, x = 0, z = 0, vx = 0, vz = 0, omega = 0;
+  bool fixed = false;
+};
+
+struct BedConfig {
+  BedSource source = BedSource::pour;
+  std::string file;                    // bed file to load (source = "file")
+  std::uint64_t count = 2000;          // free grains poured (source = "pour")
+  BedShape shape = BedShape::flat;
+  real amplitude = 0;                  // [d] sine bed: Z(x) = amplitude sin(k x)
+  int wavenumber_mode = 1;             // sine bed: k = 2 pi mode / lx
+  real ke_per_grain_tolerance = 1e-6;  // [m g d] relax until mean kinetic energy per grain is below
+  real max_settle_time = 200;          // [sqrt(d/g)] give up settling after this
+  std::uint64_t seed = 1;
+  // Explicit scenario (source = "grains"): inline [[bed.grain]] tables and/or a CSV file.
+  std::vector<ExplicitGrain> grains;
+  std::string csv;
+  bool include_floor = false;  // explicit scenarios: add the rough floor layer too
+};
+
+struct OutputConfig {
+  std::string dir = "out";          // output folder
+  real timeseries_interval = 0.1;   // [sqrt(d/g)]
+  real snapshot_interval = 5;       // [sqrt(d/g)], 0 disables snapshots
+  real progress_interval = 5;       // [s of wall time] between progress lines, 0 disables
+  std::vector<std::uint64_t> track;  // ids of grains whose trajectories are recorded
+  real track_interval = 0.01;       // [sqrt(d/g)]
+};
+
+struct Config {
+  DomainConfig domain;
+  GrainSizeConfig grain_size;
+  ContactConfig contact;
+  TimeConfig time;
+  NeighborConfig neighbor;
+  BedConfig bed;
+  OutputConfig output;
+};
+
+// Parses a TOML document. Throws ConfigError naming the key, the value and what is allowed for
+// an unknown key, a wrong type, a value out of range or a contradiction. `origin` names the source
+// in messages (a file name). Relative paths in the config (bed.file, bed.csv) are resolved against
+// base_dir.
+Config parse_config(const std::string& toml_text, const std::string& origin,
+                    const std::string& base_dir = ".");
+Config load_config_file(const std::string& path);  // throws ConfigError if unreadable
+
+// Checks the cross-parameter contradictions (box too small for its grains, and so on).
+void validate(const Config& cfg);
+
+// The full effective configuration as TOML text that parse_config reads back to the same Config.
+std::string to_toml(const Config& cfg);
+
+}  // namespace ripples

@@ -1,0 +1,48 @@
+#include "ripples/core/grains.hpp"
+
+namespace ripples {
+
+void Grains::add(real dia, real x0, real z0, real vx0, real vz0, real omega0, bool is_fixed) {
+  const real m = dia * dia * dia;
+  const real inertia = m * dia * dia / 10;
+  x.push_back(x0);
+  z.push_back(z0);
+  vx.push_back(is_fixed ? 0 : vx0);
+  vz.push_back(is_fixed ? 0 : vz0);
+  omega.push_back(is_fixed ? 0 : omega0);
+  fx.push_back(0);
+  fz.push_back(0);
+  torque.push_back(0);
+  radius.push_back(dia / 2);
+  inv_mass.push_back(is_fixed ? 0 : 1 / m);
+  inv_inertia.push_back(is_fixed ? 0 : 1 / inertia);
+  fixed.push_back(is_fixed ? 1 : 0);
+  id.push_back(id.size());
+}
+
+void Grains::reserve(std::size_t n) {
+  for (auto* v : {&x, &z, &vx, &vz, &omega, &fx, &fz, &torque, &radius, &inv_mass, &inv_inertia})
+    v->reserve(n);
+  fixed.reserve(n);
+  id.reserve(n);
+}
+
+void Grains::clear() {
+  for (auto* v : {&x, &z, &vx, &vz, &omega, &fx, &fz, &torque, &radius, &inv_mass, &inv_inertia})
+    v->clear();
+  fixed.clear();
+  id.clear();
+}
+
+real Grains::mass(std::size_t i) const {
+  const real dia = 2 * radius[i];
+  return dia * dia * dia;
+}
+
+std::size_t Grains::count_free() const {
+  std::size_t n = 0;
+  for (auto f : fixed) n += (f == 0);
+  return n;
+}
+
+}  // namespace ripples

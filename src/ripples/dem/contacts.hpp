@@ -1,0 +1,28 @@
+// Compute operations: contact forces between grains and with the flat floor wall at z = 0.
+// They read positions and velocities and add to fx, fz, torque; the contact law itself lives in
+// physics/contact_law.hpp.
+#pragma once
+
+#include <vector>
+
+#include "ripples/core/grains.hpp"
+#include "ripples/neighbor/neighbor_list.hpp"
+#include "ripples/physics/contact_law.hpp"
+
+namespace ripples {
+
+struct ContactStats {
+  std::size_t contacts = 0;  // pairs (and wall contacts) with overlap > 0 this step
+  real max_overlap = 0;      // largest overlap [d]
+};
+
+// Grain-grain contacts over the half neighbour list; history[k] is the tangential spring of pair k.
+ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vector<real>& history,
+                                   const ContactParams& p, real lx, real dt);
+
+// Contacts with the flat wall z = 0 (the wall has infinite mass and does not move). wall_history
+// holds one tangential spring per grain; it is reset when the grain leaves the wall.
+ContactStats compute_floor_contacts(Grains& g, std::vector<real>& wall_history,
+                                    const ContactParams& p, real dt);
+
+}  // namespace ripples

@@ -1,0 +1,72 @@
+// HDF5 output of a run and the saved-bed file format.
+//
+// Run file layout (h5py: f["timeseries/kinetic_energy"][:], f["snapshots/000003/position"][:]):
+//   /config                      string dataset: the effective configuration as TOML
+//   attrs on /: ripples_version, git_hash, units = "d, sqrt(d/g), m"
+//   /timeseries/<name>           1-D float64, extendible, one entry per row (column "time" first)
+//   /snapshots/<NNNNNN>/         one group per snapshot, attrs time (float64), step (uint64)
+//       position (N,3) float64 (x, 0, z), velocity (N,3) (vx, 0, vz), spin (N) (omega_y),
+//       diameter (N), id (N) uint64, fixed (N) uint8
+//   /tracks/ids (M) uint64, /tracks/time (T), /tracks/x (T,M), z, vx, vz, omega (T,M), extendible in T
+// Beside it, <stem>.xdmf: a temporal collection of Polyvertex grids over the snapshots that
+// ParaView opens directly (Xdmf3ReaderS), with diameter, velocity, spin, id as attributes.
+//
+// Bed file layout: /grains/{x, z, vx, vz, omega, diameter} float64 (N), /grains/fixed uint8 (N),
+// /grains/id uint64 (N); attrs on /: format = "ripples-bed", format_version = 1, lx, height,
+// floor ("rough" | "flat").
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ripples/core/grains.hpp"
+
+namespace ripples {
+
+// Raised for a file that cannot be written, or a bed file that is missing, unreadable, corrupt,
+// truncated or not a ripples bed.
+struct IoError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class RunOutput {
+ public:
+  // Creates (truncates) path. series_names are the time-series columns, the first one "time".
+  RunOutput(const std::string& path, const std::string& config_toml,
+            std::vector<std::string> series_names);
+  ~RunOutput();
+  RunOutput(const RunOutput&) = delete;
+  RunOutput& operator=(const RunOutput&) = delete;
+
+  // One value per series column, in the order given at construction.
+  void append_row(std::span<const real> values);
+  // Writes /snapshots/<index>, and rewrites the XDMF file so that it lists every snapshot so far.
+  void write_snapshot(std::uint64_t step, real time, const Grains& g);
+  // Declares the tracked grains (their ids) once, before the first sample.
+  void set_tracks(std::span<const std::uint64_t> ids);
+  // One sample of every tracked grain; index[k] is the current array index of the k-th id.
+  void append_track_sample(real time, const Grains& g, std::span<const std::size_t> index);
+  void flush();  // H5Fflush: everything written so far is readable if the process dies
+
+  const std::string& path() const;
+  std::size_t snapshot_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct BedFileInfo {
+  real lx = 0, height = 0;
+  std::string floor;  // "rough" or "flat"
+};
+
+void save_bed(const std::string& path, const Grains& g, const BedFileInfo& info);
+// Throws IoError naming the file and what is wrong.
+Grains load_bed(const std::string& path, BedFileInfo* info);
+
+}  // namespace ripples

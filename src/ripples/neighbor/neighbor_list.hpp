@@ -1,0 +1,58 @@
+// Verlet neighbour list built from a hashed cell grid.
+//
+// Cells are squares of side >= 2 r_max + skin in the x-z plane, periodic in x. Only occupied cells
+// exist: a grain's cell is found in an open-addressing hash table sized to the number of grains,
+// so time and memory are O(N) whatever the height of the box (the tall, mostly empty box of the
+// paper costs nothing per empty cell). The list is a half list in CSR form: each pair once, stored
+// under the grain of lower index, the partners of each grain sorted by index so that the contact
+// history can be carried across rebuilds by a linear merge. Pairs of two fixed grains are left out.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "ripples/core/grains.hpp"
+
+namespace ripples {
+
+class NeighborList {
+ public:
+  // skin: extra distance beyond contact; the list stays valid while no grain has moved more than
+  // skin/2 since the last build.
+  void configure(real lx, real skin, real max_radius);
+
+  // Rebuilds the list from the current positions. history (one value per pair) is carried over:
+  // a pair present before and after keeps its value, a new pair starts at 0.
+  void build(const Grains& g, std::vector<real>& history);
+
+  // True when some grain has moved more than skin/2 since the last build (or never built).
+  bool needs_rebuild(const Grains& g) const;
+
+  // CSR access: the partners of grain i are partner[start[i] .. start[i+1]).
+  const std::vector<std::uint32_t>& start() const { return start_; }
+  const std::vector<std::uint32_t>& partner() const { return partner_; }
+  std::size_t pair_count() const { return partner_.size(); }
+  std::uint64_t build_count() const { return builds_; }
+  real cell_size() const { return cell_; }
+
+ private:
+  std::uint32_t find_or_insert(std::int64_t key);
+  std::int64_t find(std::int64_t key) const;  // slot or -1
+
+  real lx_ = 0, skin_ = 0, cell_ = 0, cell_x_ = 0;
+  std::int64_t ncx_ = 0;
+  real max_radius_ = 0;
+  // Hash table of occupied cells: key, then [cell_begin, cell_begin + cell_count) in order_.
+  std::vector<std::int64_t> keys_;
+  std::vector<std::uint32_t> cell_count_, cell_begin_;
+  std::vector<std::uint32_t> grain_slot_, order_, fill_;
+  std::uint64_t mask_ = 0;
+  // CSR half list, and the previous one for the history merge.
+  std::vector<std::uint32_t> start_, partner_, old_start_, old_partner_;
+  std::vector<real> old_history_;
+  // Positions at the last build.
+  std::vector<real> x0_, z0_;
+  std::uint64_t builds_ = 0;
+};
+
+}  // namespace ripples

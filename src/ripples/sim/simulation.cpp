@@ -1,0 +1,97 @@
+#include "ripples/sim/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ripples/core/box.hpp"
+#include "ripples/dem/integrator.hpp"
+
+namespace ripples {
+
+real choose_time_step(const Config& cfg, const Grains& g) {
+  if (cfg.time.dt > 0) return cfg.time.dt;
+  real rmin = 0.5 * cfg.grain_size.diameter_min;
+  if (g.size() > 0) rmin = *std::min_element(g.radius.begin(), g.radius.end());
+  const real mmin = std::pow(2 * rmin, 3);
+  const real tc = binary_contact_time(cfg.contact.kn, cfg.contact.gamma_n, mmin / 2);
+  return tc / cfg.time.steps_per_contact;
+}
+
+SimParams make_sim_params(const Config& cfg, const Grains& g) {
+  SimParams p;
+  p.lx = cfg.domain.lx;
+  p.height = cfg.domain.height;
+  p.dt = choose_time_step(cfg, g);
+  p.skin = cfg.neighbor.skin;
+  p.contact = {cfg.contact.kn, cfg.contact.gamma_n, cfg.contact.kt, cfg.contact.gamma_t,
+               cfg.contact.mu};
+  return p;
+}
+
+Simulation::Simulation(Grains grains, const SimParams& params) : g_(std::move(grains)), p_(params) {
+  real rmax = 0.5;
+  for (real r : g_.radius) rmax = std::max(rmax, r);
+  nl_.configure(p_.lx, p_.skin, rmax);
+  wall_history_.assign(g_.size(), 0);
+  nl_.build(g_, history_);
+  compute_forces();
+}
+
+void Simulation::compute_forces() {
+  reset_forces(g_, p_.gravity);
+  stats_ = compute_pair_contacts(g_, nl_, history_, p_.contact, p_.lx, p_.dt);
+  const ContactStats wall = compute_floor_contacts(g_, wall_history_, p_.contact, p_.dt);
+  stats_.contacts += wall.contacts;
+  stats_.max_overlap = std::max(stats_.max_overlap, wall.max_overlap);
+}
+
+void Simulation::step() {
+  const real half = real(0.5) * p_.dt;
+  kick(g_, half);
+  drift(g_, p_.dt, p_.lx, p_.height);
+  if (nl_.needs_rebuild(g_)) nl_.build(g_, history_);
+  compute_forces();
+  kick(g_, half);
+  time_ += p_.dt;
+  ++steps_;
+}
+
+Energy Simulation::energy() const {
+  Energy e;
+  for (std::size_t i = 0; i < g_.size(); ++i) {
+    if (g_.fixed[i]) continue;
+    const real m = 1 / g_.inv_mass[i], inertia = 1 / g_.inv_inertia[i];
+    e.kinetic += 0.5 * m * (g_.vx[i] * g_.vx[i] + g_.vz[i] * g_.vz[i]) +
+                 0.5 * inertia * g_.omega[i] * g_.omega[i];
+    e.potential += m * p_.gravity * g_.z[i];
+  }
+  const auto& start = nl_.start();
+  const auto& partner = nl_.partner();
+  for (std::size_t i = 0; i < g_.size(); ++i) {
+    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+      const std::uint32_t j = partner[k];
+      const real dx = min_image(g_.x[i] - g_.x[j], p_.lx);
+      const real dz = g_.z[i] - g_.z[j];
+      const real overlap = g_.radius[i] + g_.radius[j] - std::sqrt(dx * dx + dz * dz);
+      if (overlap > 0) e.elastic += contact_energy(p_.contact, overlap, history_[k]);
+    }
+    const real wall = g_.radius[i] - g_.z[i];
+    if (wall > 0 && !g_.fixed[i]) e.elastic += contact_energy(p_.contact, wall, wall_history_[i]);
+  }
+  return e;
+}
+
+real Simulation::kinetic_energy_per_free_grain() const {
+  real ke = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < g_.size(); ++i) {
+    if (g_.fixed[i]) continue;
+    const real m = 1 / g_.inv_mass[i], inertia = 1 / g_.inv_inertia[i];
+    ke += 0.5 * m * (g_.vx[i] * g_.vx[i] + g_.vz[i] * g_.vz[i]) +
+          0.5 * inertia * g_.omega[i] * g_.omega[i];
+    ++n;
+  }
+  return n ? ke / static_cast<real>(n) : 0;
+}
+
+}  // namespace ripples

@@ -1,0 +1,73 @@
+// The state of a running simulation and its time step.
+//
+// One step (velocity Verlet):
+//   kick(dt/2) -> drift(dt) -> [rebuild neighbour list if a grain moved > skin/2]
+//   -> reset_forces (gravity) -> pair contacts -> floor contacts -> kick(dt/2)
+// Later operations (fluid forces, diagnostics) slot in after the contacts.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "ripples/config/config.hpp"
+#include "ripples/core/grains.hpp"
+#include "ripples/dem/contacts.hpp"
+#include "ripples/neighbor/neighbor_list.hpp"
+#include "ripples/physics/contact_law.hpp"
+
+namespace ripples {
+
+struct SimParams {
+  real lx = 0, height = 0;
+  real gravity = 1;
+  real dt = 1e-3;
+  real skin = 0.2;
+  ContactParams contact;
+};
+
+// Time step from the contact time: dt = t_c / steps_per_contact, where t_c is the shortest binary
+// contact time among the grains (the pair of the two lightest grains), or cfg.time.dt if set.
+real choose_time_step(const Config& cfg, const Grains& g);
+SimParams make_sim_params(const Config& cfg, const Grains& g);
+
+struct Energy {
+  real kinetic = 0;    // translational + rotational
+  real potential = 0;  // gravitational, m g z
+  real elastic = 0;    // springs of the contacts
+  real total() const { return kinetic + potential + elastic; }
+};
+
+class Simulation {
+ public:
+  Simulation(Grains grains, const SimParams& params);
+
+  void step();
+  void run_steps(std::uint64_t n) {
+    for (std::uint64_t k = 0; k < n; ++k) step();
+  }
+
+  Grains& grains() { return g_; }
+  const Grains& grains() const { return g_; }
+  const SimParams& params() const { return p_; }
+  real time() const { return time_; }
+  std::uint64_t step_count() const { return steps_; }
+  const NeighborList& neighbors() const { return nl_; }
+  const ContactStats& last_contacts() const { return stats_; }
+
+  Energy energy() const;
+  real kinetic_energy_per_free_grain() const;
+
+ private:
+  void compute_forces();
+
+  Grains g_;
+  SimParams p_;
+  NeighborList nl_;
+  std::vector<real> history_;       // tangential springs of the pairs in nl_
+  std::vector<real> wall_history_;  // tangential springs with the floor wall, one per grain
+  ContactStats stats_;
+  real time_ = 0;
+  std::uint64_t steps_ = 0;
+};
+
+}  // namespace ripples

@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Every tests/<layer>/test_*.cpp is one GoogleTest executable. tests/config and tests/io link only
+# their component; every other layer links the whole engine.
+file(GLOB_RECURSE RIPPLES_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+foreach(src ${RIPPLES_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  get_filename_component(dir ${src} DIRECTORY)
+  get_filename_component(layer ${dir} NAME)
+  if(layer STREQUAL "config")
+    set(lib ripples_config)
+  elseif(layer STREQUAL "io")
+    set(lib ripples_io)
+  else()
+    set(lib ripples_engine)
+  endif()
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE RIPPLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# Command-line tests: scripts run against the built executable.
+file(GLOB RIPPLES_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script ${RIPPLES_CLI_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:ripples> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 600)
+endforeach()

@@ -1,0 +1,123 @@
+// Neighbour search against brute force, across the periodic boundary and in a tall box.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+#include <utility>
+
+#include "ripples/core/box.hpp"
+#include "ripples/neighbor/neighbor_list.hpp"
+#include "ripples/sim/simulation.hpp"
+
+using namespace ripples;
+
+namespace {
+
+using PairSet = std::set<std::pair<std::uint32_t, std::uint32_t>>;
+
+PairSet brute_force(const Grains& g, real lx, real skin) {
+  PairSet s;
+  for (std::uint32_t i = 0; i < g.size(); ++i)
+    for (std::uint32_t j = i + 1; j < g.size(); ++j) {
+      if (g.fixed[i] && g.fixed[j]) continue;
+      const real dx = min_image(g.x[i] - g.x[j], lx), dz = g.z[i] - g.z[j];
+      const real cut = g.radius[i] + g.radius[j] + skin;
+      if (dx * dx + dz * dz < cut * cut) s.insert({i, j});
+    }
+  return s;
+}
+
+PairSet listed(const NeighborList& nl) {
+  PairSet s;
+  for (std::uint32_t i = 0; i + 1 < nl.start().size(); ++i)
+    for (std::uint32_t k = nl.start()[i]; k < nl.start()[i + 1]; ++k) s.insert({i, nl.partner()[k]});
+  return s;
+}
+
+Grains random_grains(std::size_t n, real lx, real zmax, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<real> ux(0, lx), uz(0.5, zmax), dia(0.8, 1.2), coin(0, 1);
+  Grains g;
+  for (std::size_t k = 0; k < n; ++k) g.add(dia(rng), ux(rng), uz(rng), 0, 0, 0, coin(rng) < 0.1);
+  return g;
+}
+
+}  // namespace
+
+TEST(NeighborList, MatchesBruteForceOnRandomConfigurations) {
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const real lx = 5 + seed * 2.3, skin = 0.2;
+    // Dense near the bottom and dilute up to z = 200: many empty cells in between.
+    Grains g = random_grains(60 * seed, lx, 3 + seed, seed);
+    Grains high = random_grains(10, lx, 200, seed + 100);
+    for (std::size_t k = 0; k < high.size(); ++k) g.add(2 * high.radius[k], high.x[k], high.z[k]);
+    // Grains straddling the periodic boundary.
+    g.add(1.0, 0.05, 1.0);
+    g.add(1.0, lx - 0.05, 1.2);
+    NeighborList nl;
+    nl.configure(lx, skin, 0.6);
+    std::vector<real> history;
+    nl.build(g, history);
+    EXPECT_EQ(listed(nl), brute_force(g, lx, skin)) << "seed " << seed;
+    EXPECT_EQ(history.size(), nl.pair_count());
+    EXPECT_TRUE(listed(nl).count({static_cast<std::uint32_t>(g.size() - 2),
+                                  static_cast<std::uint32_t>(g.size() - 1)}))
+        << "pair across the periodic boundary missing";
+  }
+}
+
+TEST(NeighborList, HistoryIsCarriedAcrossRebuilds) {
+  Grains g = random_grains(400, 12, 6, 3);
+  NeighborList nl;
+  nl.configure(12, 0.2, 0.6);
+  std::vector<real> history;
+  nl.build(g, history);
+  // Tag every pair with a value derived from its two grains, move the grains a little, rebuild.
+  auto tag = [](std::uint32_t i, std::uint32_t j) { return real(i) * 1000 + j; };
+  for (std::uint32_t i = 0; i + 1 < nl.start().size(); ++i)
+    for (std::uint32_t k = nl.start()[i]; k < nl.start()[i + 1]; ++k) history[k] = tag(i, nl.partner()[k]);
+  const PairSet before = listed(nl);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<real> jiggle(-0.15, 0.15);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    g.x[i] = wrap(g.x[i] + jiggle(rng), 12);
+    g.z[i] += jiggle(rng);
+  }
+  nl.build(g, history);
+  std::size_t kept = 0;
+  for (std::uint32_t i = 0; i + 1 < nl.start().size(); ++i)
+    for (std::uint32_t k = nl.start()[i]; k < nl.start()[i + 1]; ++k) {
+      const std::uint32_t j = nl.partner()[k];
+      if (before.count({i, j})) {
+        EXPECT_EQ(history[k], tag(i, j));
+        ++kept;
+      } else {
+        EXPECT_EQ(history[k], 0);
+      }
+    }
+  EXPECT_GT(kept, 100u);
+}
+
+TEST(NeighborList, ListStaysCompleteBetweenRebuildsDuringARun) {
+  // A falling, colliding pile: at every step every overlapping pair must be in the list.
+  Grains g = random_grains(300, 15, 30, 9);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    g.fixed[i] = 0;
+    g.inv_mass[i] = 1 / g.mass(i);
+    g.inv_inertia[i] = 10 / (g.mass(i) * 4 * g.radius[i] * g.radius[i]);
+    g.vx[i] = (i % 7) * 0.3 - 1;
+  }
+  SimParams p;
+  p.lx = 15;
+  p.height = 40;
+  p.dt = 7e-4;
+  Simulation sim(std::move(g), p);
+  for (int n = 0; n < 3000; ++n) {
+    sim.step();
+    const PairSet contacts = brute_force(sim.grains(), p.lx, 0);
+    const PairSet list = listed(sim.neighbors());
+    for (const auto& pr : contacts) ASSERT_TRUE(list.count(pr)) << "step " << n;
+  }
+  EXPECT_GT(sim.neighbors().build_count(), 3u);
+}

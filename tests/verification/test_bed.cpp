@@ -1,0 +1,96 @@
+// Poured beds: volume fraction, depth against N / (phi_b L_x), sine beds, floors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ripples/analysis/bed_profile.hpp"
+#include "ripples/setup/bed.hpp"
+#include "ripples/sim/simulation.hpp"
+
+using namespace ripples;
+
+namespace {
+
+Config small_bed(FloorKind floor) {
+  Config cfg;
+  cfg.domain.lx = 60;
+  cfg.domain.height = 100;
+  cfg.domain.floor = floor;
+  cfg.bed.count = 720;
+  cfg.bed.seed = 3;
+  return cfg;
+}
+
+}  // namespace
+
+TEST(BedProfile, SphereSlabVolumeIsExact) {
+  // Whole sphere, half sphere, and a thin slab through the centre: pi r^2 dz (1 - (dz/2r)^2/3).
+  EXPECT_NEAR(sphere_slab_volume(0, 0.5, -1, 1), M_PI / 6, 1e-15);
+  EXPECT_NEAR(sphere_slab_volume(0, 0.5, 0, 1), M_PI / 12, 1e-15);
+  EXPECT_NEAR(sphere_slab_volume(0, 0.5, -0.05, 0.05), M_PI * 0.25 * 0.1 - M_PI * 0.001 / 12, 1e-15);
+  EXPECT_EQ(sphere_slab_volume(0, 0.5, 0.6, 1), 0);
+}
+
+class PouredBed : public ::testing::TestWithParam<FloorKind> {};
+
+TEST_P(PouredBed, SettlesToDocumentedVolumeFractionAndDepth) {
+  const Config cfg = small_bed(GetParam());
+  SettleReport rep;
+  const Grains bed = pour_bed(cfg, nullptr, &rep);
+  ASSERT_TRUE(rep.settled);
+  EXPECT_LT(rep.ke_per_grain, cfg.bed.ke_per_grain_tolerance);
+  EXPECT_EQ(bed.count_free(), cfg.bed.count);
+  const bool rough = GetParam() == FloorKind::rough;
+  const Profile prof = volume_fraction_profile(bed, cfg.domain.lx, 0.1, 40, true);
+  const BedMeasure m = measure_bed(prof, rough ? 2.5 : 1.5, 2);
+  // Quasi-2D random packing of spheres of diameters in [0.8, 1.2] d with centres in one plane:
+  // a disc packing of area fraction ~0.80-0.84 times (2/3) <D^3>/<D^2> = 0.69: phi_b ~ 0.55-0.58
+  // (MODEL.md: 0.55-0.6). Documented range: [0.52, 0.62].
+  EXPECT_GT(m.phi_b, 0.52);
+  EXPECT_LT(m.phi_b, 0.62);
+  // The depth at phi_b/2 against the volume of all grains (floor layer included) spread at phi_b
+  // over L_x * 1 d. The surface half-height and the looser layers at the floor make a difference
+  // of under half a grain on 12 d: 4 %.
+  const real expected = grain_volume(bed, true) / (m.phi_b * cfg.domain.lx);
+  EXPECT_NEAR(m.surface, expected, 0.04 * expected) << "phi_b " << m.phi_b;
+  // No grain has left the box or sunk into the floor.
+  for (std::size_t i = 0; i < bed.size(); ++i) {
+    EXPECT_GE(bed.x[i], 0);
+    EXPECT_LT(bed.x[i], cfg.domain.lx);
+    EXPECT_GT(bed.z[i], 0.3);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Floors, PouredBed, ::testing::Values(FloorKind::rough, FloorKind::flat),
+                         [](const auto& info) { return info.param == FloorKind::rough ? "rough" : "flat"; });
+
+TEST(SineBed, SurfaceFollowsTheRequestedSine) {
+  Config cfg = small_bed(FloorKind::rough);
+  cfg.domain.lx = 120;
+  cfg.bed.count = 1500;
+  cfg.bed.shape = BedShape::sine;
+  cfg.bed.amplitude = 2;
+  cfg.bed.wavenumber_mode = 2;
+  const Grains bed = pour_bed(cfg, nullptr, nullptr);
+  // Surface height per column of width 4 d: the top of the highest free grain. Project it on
+  // sin and cos of k x: the sine coefficient is the amplitude, the cosine one near zero.
+  const real k = 2 * M_PI * cfg.bed.wavenumber_mode / cfg.domain.lx;
+  const int ncol = 30;
+  std::vector<real> top(ncol, 0);
+  for (std::size_t i = 0; i < bed.size(); ++i) {
+    const int c = std::min(ncol - 1, static_cast<int>(bed.x[i] / (cfg.domain.lx / ncol)));
+    top[c] = std::max(top[c], bed.z[i] + bed.radius[i]);
+  }
+  real a_sin = 0, a_cos = 0;
+  for (int c = 0; c < ncol; ++c) {
+    const real x = (c + 0.5) * cfg.domain.lx / ncol;
+    a_sin += 2.0 / ncol * top[c] * std::sin(k * x);
+    a_cos += 2.0 / ncol * top[c] * std::cos(k * x);
+  }
+  // The relaxation rounds the carved edges a little; the surface is rough at the grain scale
+  // (+-0.5 d per column, averaged over 30 columns): 25 % on the amplitude, 0.5 d on the phase part.
+  EXPECT_NEAR(a_sin, cfg.bed.amplitude, 0.25 * cfg.bed.amplitude);
+  EXPECT_LT(std::fabs(a_cos), 0.5);
+  // The count is close to the requested one (documented: not exact for a sine bed).
+  EXPECT_NEAR(static_cast<real>(bed.count_free()), cfg.bed.count, 0.1 * cfg.bed.count);
+}

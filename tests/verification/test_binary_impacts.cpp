@@ -1,0 +1,132 @@
+// Verification: binary impacts against the closed forms of the linear spring-dashpot
+// (MODEL.md "Contact forces"; Schwager & Poeschel, Granular Matter 9:465 (2007) for the clamp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ripples/sim/simulation.hpp"
+
+using namespace ripples;
+
+namespace {
+
+// Closed form of a head-on impact for the law F = max(0, k delta + gamma d(delta)/dt), effective
+// mass m_eff, impact speed v0. delta(t) = (v0/w) e^{-b t} sin(w t) while the force is positive;
+// the force vanishes at w t* = pi - atan2(2 b w, w^2 - b^2); after that the bodies separate freely.
+struct ClampedImpact {
+  real restitution;    // outgoing / incoming normal speed
+  real force_time;     // t*, duration of the non-zero force
+  real overlap_time;   // duration of the geometric overlap (t* + remaining overlap / speed)
+};
+
+ClampedImpact clamped_impact(real k, real gamma, real m_eff, real v0) {
+  const real b = gamma / (2 * m_eff), w = std::sqrt(k / m_eff - b * b);
+  const real ts = (M_PI - std::atan2(2 * b * w, w * w - b * b)) / w;
+  const real delta = v0 / w * std::exp(-b * ts) * std::sin(w * ts);
+  const real rate = v0 * std::exp(-b * ts) * (std::cos(w * ts) - b / w * std::sin(w * ts));
+  return {std::fabs(rate) / v0, ts, ts + delta / std::fabs(rate)};
+}
+
+// MODEL.md's closed forms, which ignore the clamp: e = exp(-pi zeta / sqrt(1 - zeta^2)).
+real model_restitution(real k, real gamma, real m_eff) {
+  const real zeta = gamma / (2 * std::sqrt(k * m_eff));
+  return std::exp(-M_PI * zeta / std::sqrt(1 - zeta * zeta));
+}
+
+struct Measured {
+  real restitution, overlap_time;
+};
+
+// Grain i (diameter di) moves at -v0 along z towards grain j (dj, or the floor if dj == 0).
+Measured simulate_head_on(real gamma, real di, real dj, real v0, real steps_per_contact) {
+  Grains g;
+  const real z_far = 10;
+  if (dj > 0) {
+    g.add(dj, 5, z_far, 0, 0, 0, false);
+    g.add(di, 5, z_far + 0.5 * (di + dj) + 0.01, 0, -v0);
+  } else {
+    g.add(di, 5, 0.5 * di + 0.01, 0, -v0);
+  }
+  SimParams p;
+  p.lx = 10;
+  p.height = 30;
+  p.gravity = 0;
+  p.contact = {5000, gamma, 5000.0 * 2 / 7, gamma / 2, 0.5};
+  const real mi = di * di * di, mj = dj * dj * dj;
+  const real m_eff = dj > 0 ? mi * mj / (mi + mj) : mi;
+  p.dt = binary_contact_time(5000, gamma, m_eff) / steps_per_contact;
+  Simulation sim(std::move(g), p);
+  auto gap = [&] {
+    const Grains& s = sim.grains();
+    return dj > 0 ? (s.z[1] - s.z[0]) - 0.5 * (di + dj) : s.z[0] - 0.5 * di;
+  };
+  real t_in = -1, t_out = -1;
+  real prev_gap = gap(), prev_t = 0;
+  for (int n = 0; n < 1000000 && t_out < 0; ++n) {
+    sim.step();
+    const real gp = gap();
+    // Interpolate the crossing times of gap = 0 linearly within the step.
+    if (t_in < 0 && gp < 0) t_in = prev_t + (sim.time() - prev_t) * prev_gap / (prev_gap - gp);
+    if (t_in >= 0 && gp >= 0 && prev_gap < 0)
+      t_out = prev_t + (sim.time() - prev_t) * prev_gap / (prev_gap - gp);
+    prev_gap = gp;
+    prev_t = sim.time();
+  }
+  const Grains& s = sim.grains();
+  const real v_rel = dj > 0 ? s.vz[1] - s.vz[0] : s.vz[0];
+  return {v_rel / v0, t_out - t_in};
+}
+
+}  // namespace
+
+struct ImpactCase {
+  const char* name;
+  real gamma;  // normal damping [m sqrt(g/d)]
+  real dj;     // 0: the flat floor
+};
+
+class BinaryImpact : public ::testing::TestWithParam<ImpactCase> {};
+
+TEST_P(BinaryImpact, RestitutionAndDurationMatchClosedForm) {
+  const ImpactCase c = GetParam();
+  const real di = 1.0, v0 = 1.0;
+  const real mi = 1, mj = c.dj * c.dj * c.dj;
+  const real m_eff = c.dj > 0 ? mi * mj / (mi + mj) : mi;
+  const ClampedImpact exact = clamped_impact(5000, c.gamma, m_eff, v0);
+  // Fine time step: velocity Verlet with a dashpot is first-order accurate in the damping term,
+  // so at 300 steps per contact the error is a few 1e-4: tolerance 2e-3 on e, 1 % on the time.
+  const Measured fine = simulate_head_on(c.gamma, di, c.dj, v0, 300);
+  EXPECT_NEAR(fine.restitution, exact.restitution, 2e-3) << c.name;
+  EXPECT_NEAR(fine.overlap_time, exact.overlap_time, 0.01 * exact.overlap_time) << c.name;
+  // The default time step (30 per contact) stays within 1 % of the closed form on e and 3 % on
+  // the duration, for the damping of sand (zeta <= 0.3, e >= 0.35): the accuracy a user gets
+  // without asking. Heavier damping shortens the force phase (the clamp) below t_c / 30 * 30
+  // steps and needs a smaller dt (time.steps_per_contact).
+  const real zeta = c.gamma / (2 * std::sqrt(5000 * m_eff));
+  if (zeta > 0.3) return;
+  const Measured dflt = simulate_head_on(c.gamma, di, c.dj, v0, 30);
+  EXPECT_NEAR(dflt.restitution, exact.restitution, 0.01) << c.name;
+  EXPECT_NEAR(dflt.overlap_time, exact.overlap_time, 0.03 * exact.overlap_time) << c.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    DampingValues, BinaryImpact,
+    ::testing::Values(ImpactCase{"grain-grain DAC12", 4.7, 1.0}, ImpactCase{"grain-grain zeta 0.2", 20, 1.0},
+                      ImpactCase{"grain-grain zeta 0.5", 50, 1.0},
+                      ImpactCase{"unequal grains", 10, 0.8}, ImpactCase{"grain-floor DAC12", 4.7, 0},
+                      ImpactCase{"grain-floor zeta 0.3", 42.4, 0}, ImpactCase{"grain-floor zeta 0.6", 84.9, 0}),
+    [](const auto& info) {
+      std::string s = info.param.name;
+      for (auto& ch : s)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return s;
+    });
+
+TEST(BinaryImpact, Dac12ValuesMatchModelDescription) {
+  // MODEL.md: for two grains of mass m, e near 0.86 and t_c near 0.03 sqrt(d/g). Its formula
+  // ignores the clamp; at DAC12's light damping (zeta = 0.047) the clamp changes e by < 0.01.
+  const Measured m = simulate_head_on(4.7, 1, 1, 1, 300);
+  EXPECT_NEAR(m.restitution, model_restitution(5000, 4.7, 0.5), 0.01);
+  EXPECT_NEAR(m.restitution, 0.86, 0.01);
+  EXPECT_NEAR(m.overlap_time, binary_contact_time(5000, 4.7, 0.5), 0.03 * 0.0314);
+}
