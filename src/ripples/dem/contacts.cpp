@@ -1,28 +1,33 @@
 #include "ripples/dem/contacts.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "ripples/core/box.hpp"
 
 namespace ripples {
 
-ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vector<real>& history,
-                                   const ContactParams& p, real lx, real dt) {
+namespace {
+
+// Contacts of grains [begin, end) with their partners; loads of i go to (fxo, fzo, tqo) through
+// the j side as well. Returns this block's stats.
+ContactStats pair_block(std::size_t begin, std::size_t end, const Grains& g, const NeighborList& nl,
+                        real* __restrict hist, const ContactParams& p, real lx, real dt,
+                        real* __restrict fx, real* __restrict fz, real* __restrict tq) {
   ContactStats st;
-  const auto& start = nl.start();
-  const auto& partner = nl.partner();
-  const std::size_t n = g.size();
-  real* __restrict fx = g.fx.data();
-  real* __restrict fz = g.fz.data();
-  real* __restrict tq = g.torque.data();
+  const std::uint32_t* __restrict start = nl.start().data();
+  const std::uint32_t* __restrict partner = nl.partner().data();
   const real* __restrict x = g.x.data();
   const real* __restrict z = g.z.data();
   const real* __restrict vx = g.vx.data();
   const real* __restrict vz = g.vz.data();
   const real* __restrict w = g.omega.data();
   const real* __restrict r = g.radius.data();
-  real* __restrict hist = history.data();
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     const real xi = x[i], zi = z[i], ri = r[i], vxi = vx[i], vzi = vz[i], wi = w[i];
     real fxi = 0, fzi = 0, tqi = 0;
     for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
@@ -58,6 +63,72 @@ ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vecto
     tq[i] += tqi;
   }
   return st;
+}
+
+int thread_count() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+}  // namespace
+
+void ContactWorkspace::resize(std::size_t threads, std::size_t n) {
+  const std::size_t size = threads > 1 ? (threads - 1) * n : 0;
+  if (fx.size() != size) {
+    fx.assign(size, 0);
+    fz.assign(size, 0);
+    torque.assign(size, 0);
+  }
+}
+
+ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vector<real>& history,
+                                   const ContactParams& p, real lx, real dt, ContactWorkspace& ws) {
+  const std::size_t n = g.size();
+  const int nt = thread_count();
+  if (nt == 1 || static_cast<long>(n) < kParallelMinGrains)
+    return pair_block(0, n, g, nl, history.data(), p, lx, dt, g.fx.data(), g.fz.data(), g.torque.data());
+  ws.resize(static_cast<std::size_t>(nt), n);
+  std::size_t contacts = 0;
+  real max_overlap = 0;
+#pragma omp parallel num_threads(nt) reduction(+ : contacts) reduction(max : max_overlap)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num();
+#else
+    const int t = 0;
+#endif
+    const std::size_t begin = n * static_cast<std::size_t>(t) / nt, end = n * (static_cast<std::size_t>(t) + 1) / nt;
+    real* bx = g.fx.data();
+    real* bz = g.fz.data();
+    real* bt = g.torque.data();
+    if (t > 0) {
+      const std::size_t off = (static_cast<std::size_t>(t) - 1) * n;
+      bx = ws.fx.data() + off;
+      bz = ws.fz.data() + off;
+      bt = ws.torque.data() + off;
+      std::fill(bx, bx + n, real(0));
+      std::fill(bz, bz + n, real(0));
+      std::fill(bt, bt + n, real(0));
+    }
+#pragma omp barrier
+    const ContactStats st = pair_block(begin, end, g, nl, history.data(), p, lx, dt, bx, bz, bt);
+    contacts += st.contacts;
+    max_overlap = std::fmax(max_overlap, st.max_overlap);
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int u = 1; u < nt; ++u) {
+        const std::size_t off = (static_cast<std::size_t>(u) - 1) * n + i;
+        g.fx[i] += ws.fx[off];
+        g.fz[i] += ws.fz[off];
+        g.torque[i] += ws.torque[off];
+      }
+    }
+  }
+  return {contacts, max_overlap};
 }
 
 ContactStats compute_floor_contacts(Grains& g, std::vector<real>& wall_history,

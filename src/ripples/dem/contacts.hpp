@@ -16,9 +16,17 @@ struct ContactStats {
   real max_overlap = 0;      // largest overlap [d]
 };
 
+// Per-thread force buffers for the threaded contact loop: thread 0 adds into the grain arrays,
+// thread t > 0 into its own buffer, and the buffers are summed in a fixed order afterwards, so the
+// result is deterministic for a given thread count. Sized once, reused every step.
+struct ContactWorkspace {
+  std::vector<real> fx, fz, torque;  // (threads - 1) * n each
+  void resize(std::size_t threads, std::size_t n);
+};
+
 // Grain-grain contacts over the half neighbour list; history[k] is the tangential spring of pair k.
 ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vector<real>& history,
-                                   const ContactParams& p, real lx, real dt);
+                                   const ContactParams& p, real lx, real dt, ContactWorkspace& ws);
 
 // Contacts with the flat wall z = 0 (the wall has infinite mass and does not move). wall_history
 // holds one tangential spring per grain; it is reset when the grain leaves the wall.

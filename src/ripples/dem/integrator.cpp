@@ -16,7 +16,7 @@ void kick(Grains& g, real half_dt) {
   const real* __restrict tq = g.torque.data();
   const real* __restrict im = g.inv_mass.data();
   const real* __restrict ii = g.inv_inertia.data();
-#pragma omp parallel for simd schedule(static)
+#pragma omp parallel for simd schedule(static) if (n >= kParallelMinGrains)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     vx[i] += half_dt * fx[i] * im[i];
     vz[i] += half_dt * fz[i] * im[i];
@@ -31,7 +31,7 @@ void drift(Grains& g, real dt, real lx, real height) {
   real* __restrict vz = g.vz.data();
   const real* __restrict vx = g.vx.data();
   const real* __restrict r = g.radius.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinGrains)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     x[i] = wrap(x[i] + dt * vx[i], lx);
     real zi = z[i] + dt * vz[i];
@@ -50,7 +50,7 @@ void reset_forces(Grains& g, real gravity) {
   real* __restrict fz = g.fz.data();
   real* __restrict tq = g.torque.data();
   const real* __restrict im = g.inv_mass.data();
-#pragma omp parallel for simd schedule(static)
+#pragma omp parallel for simd schedule(static) if (n >= kParallelMinGrains)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     fx[i] = 0;
     fz[i] = im[i] > 0 ? -gravity / im[i] : 0;

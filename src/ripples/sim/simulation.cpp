@@ -39,7 +39,7 @@ Simulation::Simulation(Grains grains, const SimParams& params) : g_(std::move(gr
 
 void Simulation::compute_forces() {
   reset_forces(g_, p_.gravity);
-  stats_ = compute_pair_contacts(g_, nl_, history_, p_.contact, p_.lx, p_.dt);
+  stats_ = compute_pair_contacts(g_, nl_, history_, p_.contact, p_.lx, p_.dt, workspace_);
   const ContactStats wall = compute_floor_contacts(g_, wall_history_, p_.contact, p_.dt);
   stats_.contacts += wall.contacts;
   stats_.max_overlap = std::max(stats_.max_overlap, wall.max_overlap);

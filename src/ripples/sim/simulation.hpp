@@ -65,6 +65,7 @@ class Simulation {
   NeighborList nl_;
   std::vector<real> history_;       // tangential springs of the pairs in nl_
   std::vector<real> wall_history_;  // tangential springs with the floor wall, one per grain
+  ContactWorkspace workspace_;     // per-thread force buffers, reused every step
   ContactStats stats_;
   real time_ = 0;
   std::uint64_t steps_ = 0;

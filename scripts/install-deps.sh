@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages that ripples needs to build, test, benchmark and plot.
+# Idempotent: packages already present are not touched, and apt-get runs only if one is missing.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config git
+  libtomlplusplus-dev libcli11-dev libfmt-dev libhdf5-dev hdf5-tools libfftw3-dev
+  libopenmpi-dev openmpi-bin libgtest-dev libgmock-dev libbenchmark-dev
+  python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
+  lammps
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

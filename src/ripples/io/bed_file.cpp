@@ -1,0 +1,113 @@
+// save_bed and load_bed (layout in run_output.hpp).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <tuple>
+
+#include "ripples/io/atomic_file.hpp"
+#include "ripples/io/h5.hpp"
+#include "ripples/io/run_output.hpp"
+
+namespace ripples {
+namespace {
+
+constexpr const char* kFormat = "ripples-bed";
+constexpr std::uint64_t kFormatVersion = 1;
+
+bool valid_floor(const std::string& floor) {
+  return floor == "rough" || floor == "flat";
+}
+
+}  // namespace
+
+void save_bed(const std::string& path, const Grains& g, const BedFileInfo& info) {
+  if (!valid_floor(info.floor))
+    throw std::invalid_argument(
+        fmt::format("save_bed: floor '{}' is not rough or flat", info.floor));
+  std::vector<real> diameter(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i) diameter[i] = g.diameter(i);
+
+  AtomicFile out(path);
+  h5::File f = h5::File::create(out.temp_path());
+  h5::write_attr(f, f, "format", std::string(kFormat));
+  h5::write_attr(f, f, "format_version", kFormatVersion);
+  h5::write_attr(f, f, "lx", static_cast<double>(info.lx));
+  h5::write_attr(f, f, "height", static_cast<double>(info.height));
+  h5::write_attr(f, f, "floor", info.floor);
+  h5::create_group(f, "/grains");
+  h5::write_vector<real>(f, "/grains/x", g.x);
+  h5::write_vector<real>(f, "/grains/z", g.z);
+  h5::write_vector<real>(f, "/grains/vx", g.vx);
+  h5::write_vector<real>(f, "/grains/vz", g.vz);
+  h5::write_vector<real>(f, "/grains/omega", g.omega);
+  h5::write_vector<real>(f, "/grains/diameter", diameter);
+  h5::write_vector<std::uint8_t>(f, "/grains/fixed", g.fixed);
+  h5::write_vector<std::uint64_t>(f, "/grains/id", g.id);
+  f.close();
+  out.commit();
+}
+
+Grains load_bed(const std::string& path, BedFileInfo* info) {
+  const h5::File f = h5::File::open_read(path);
+  const std::string format = h5::read_string_attr(f, "format");
+  if (format != kFormat) f.fail(fmt::format("format '{}' is not '{}'", format, kFormat));
+  const std::int64_t version = h5::read_int_attr(f, "format_version");
+  if (version != static_cast<std::int64_t>(kFormatVersion))
+    f.fail(
+        fmt::format("format_version {} is not supported (expected {})", version, kFormatVersion));
+  BedFileInfo read_info{h5::read_double_attr(f, "lx"), h5::read_double_attr(f, "height"),
+                        h5::read_string_attr(f, "floor")};
+  if (!(std::isfinite(read_info.lx) && read_info.lx > 0 && std::isfinite(read_info.height) &&
+        read_info.height > 0))
+    f.fail("lx and height must be positive and finite");
+  if (!valid_floor(read_info.floor))
+    f.fail(fmt::format("floor '{}' is not rough or flat", read_info.floor));
+
+  // x, z, vx, vz, omega, diameter: float, finite; diameter positive.
+  std::array<std::pair<const char*, std::vector<real>>, 6> reals = {
+      {{"x", {}}, {"z", {}}, {"vx", {}}, {"vz", {}}, {"omega", {}}, {"diameter", {}}}};
+  for (auto& [name, values] : reals)
+    values = h5::read_vector<real>(f, std::string("/grains/") + name);
+  const auto fixed = h5::read_vector<std::uint8_t>(f, "/grains/fixed");
+  const auto id = h5::read_vector<std::uint64_t>(f, "/grains/id");
+
+  const std::size_t n = reals[0].second.size();
+  auto check_length = [&](const char* name, std::size_t size) {
+    if (size != n)
+      f.fail(fmt::format("/grains/{} has {} entries but /grains/x has {}", name, size, n));
+  };
+  for (const auto& [name, values] : reals) {
+    check_length(name, values.size());
+    const auto bad =
+        std::find_if(values.begin(), values.end(), [](real v) { return !std::isfinite(v); });
+    if (bad != values.end())
+      f.fail(fmt::format("/grains/{}[{}] is not finite", name, bad - values.begin()));
+  }
+  check_length("fixed", fixed.size());
+  check_length("id", id.size());
+  const auto& [x, z, vx, vz, omega, diameter] =
+      std::tie(reals[0].second, reals[1].second, reals[2].second, reals[3].second, reals[4].second,
+               reals[5].second);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (diameter[i] <= 0) f.fail(fmt::format("/grains/diameter[{}] is not positive", i));
+    if (fixed[i] > 1) f.fail(fmt::format("/grains/fixed[{}] is neither 0 nor 1", i));
+  }
+  std::vector<std::uint64_t> sorted = id;
+  std::sort(sorted.begin(), sorted.end());
+  if (const auto dup = std::adjacent_find(sorted.begin(), sorted.end()); dup != sorted.end())
+    f.fail(fmt::format("grain id {} appears twice", *dup));
+
+  Grains g;
+  g.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    g.add(diameter[i], x[i], z[i], vx[i], vz[i], omega[i], fixed[i] != 0);  // zeroes v if fixed
+    g.id[i] = id[i];
+  }
+  if (info) *info = std::move(read_info);
+  return g;
+}
+
+}  // namespace ripples

@@ -1,0 +1,256 @@
+#include "ripples/io/h5.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+
+namespace ripples::h5 {
+namespace {
+
+// HDF5 prints its error stack to stderr by default; we report through IoError instead.
+void silence_hdf5() {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+// The description of the innermost error on HDF5's stack (where it was detected), then clears it.
+std::string take_hdf5_message() {
+  std::string message;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_UPWARD,
+      [](unsigned n, const H5E_error2_t* e, void* out) -> herr_t {
+        if (n == 0 && e->desc) *static_cast<std::string*>(out) = e->desc;
+        return 0;
+      },
+      &message);
+  H5Eclear2(H5E_DEFAULT);
+  std::replace(message.begin(), message.end(), '\n', ' ');  // some embed a ctime() date
+  return message;
+}
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  const std::string detail = take_hdf5_message();
+  throw IoError(detail.empty() ? fmt::format("'{}': {}", path, what)
+                               : fmt::format("'{}': {}: {}", path, what, detail));
+}
+
+// HDF5 converts strings only between types of the same character set.
+Id string_type(const File& f, std::size_t size, H5T_cset_t cset = H5T_CSET_UTF8) {
+  Id t(f.check(H5Tcopy(H5T_C_S1), "cannot create a string type"), H5Tclose);
+  f.check(H5Tset_size(t, size), "cannot create a string type");
+  f.check(H5Tset_cset(t, cset), "cannot create a string type");
+  return t;
+}
+
+Id scalar_space(const File& f) {
+  return Id(f.check(H5Screate(H5S_SCALAR), "cannot create a dataspace"), H5Sclose);
+}
+
+template <class T>
+void write_attr_of(const File& f, hid_t obj, const char* name, hid_t type, const T* value) {
+  const std::string what = fmt::format("cannot write attribute {}", name);
+  Id a(f.check(H5Acreate2(obj, name, type, scalar_space(f), H5P_DEFAULT, H5P_DEFAULT), what),
+       H5Aclose);
+  f.check(H5Awrite(a, type, value), what);
+}
+
+// Opens a scalar attribute of / and checks its type class is one of `a` or `b`.
+struct OpenAttr {
+  Id attr, type;
+};
+OpenAttr open_attr(const File& f, const char* name, H5T_class_t a, H5T_class_t b) {
+  const std::string what = fmt::format("cannot read attribute {}", name);
+  if (f.check(H5Aexists(f, name), what) == 0) f.fail(fmt::format("missing attribute {}", name));
+  Id attr(f.check(H5Aopen(f, name, H5P_DEFAULT), what), H5Aclose);
+  Id type(f.check(H5Aget_type(attr), what), H5Tclose);
+  Id space(f.check(H5Aget_space(attr), what), H5Sclose);
+  const H5T_class_t c = H5Tget_class(type);
+  if ((c != a && c != b) || f.check(H5Sget_simple_extent_npoints(space), what) != 1)
+    f.fail(fmt::format("attribute {} has the wrong type or shape", name));
+  return {std::move(attr), std::move(type)};
+}
+
+}  // namespace
+
+File File::create(const std::string& path) {
+  silence_hdf5();
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (id < 0) h5::fail(path, "cannot create HDF5 file");
+  return File(id, path);
+}
+
+File File::open_read(const std::string& path) {
+  silence_hdf5();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) h5::fail(path, "no such file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) h5::fail(path, "not an HDF5 file");
+  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (id < 0) h5::fail(path, "cannot open HDF5 file");
+  return File(id, path);
+}
+
+void File::fail(const std::string& what) const {
+  h5::fail(path_, what);
+}
+
+void File::flush() const {
+  check(H5Fflush(id_, H5F_SCOPE_LOCAL), "cannot flush");
+}
+
+void File::close() {
+  check(id_.reset(), "cannot close");
+}
+
+Id create_group(const File& f, const std::string& name, bool track_order) {
+  const std::string what = "cannot create group " + name;
+  Id gcpl(f.check(H5Pcreate(H5P_GROUP_CREATE), what), H5Pclose);
+  if (track_order)
+    f.check(H5Pset_link_creation_order(gcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED), what);
+  return Id(f.check(H5Gcreate2(f, name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT), what), H5Gclose);
+}
+
+void write_attr(const File& f, hid_t obj, const char* name, double value) {
+  write_attr_of(f, obj, name, H5T_NATIVE_DOUBLE, &value);
+}
+
+void write_attr(const File& f, hid_t obj, const char* name, std::uint64_t value) {
+  write_attr_of(f, obj, name, H5T_NATIVE_UINT64, &value);
+}
+
+void write_attr(const File& f, hid_t obj, const char* name, const std::string& value) {
+  const char* p = value.c_str();
+  write_attr_of(f, obj, name, string_type(f, H5T_VARIABLE), &p);
+}
+
+void write_string(const File& f, const std::string& name, const std::string& value) {
+  const std::string what = "cannot write " + name;
+  const Id type = string_type(f, H5T_VARIABLE);
+  Id d(f.check(H5Dcreate2(f, name.c_str(), type, scalar_space(f), H5P_DEFAULT, H5P_DEFAULT,
+                          H5P_DEFAULT),
+               what),
+       H5Dclose);
+  const char* p = value.c_str();
+  f.check(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, &p), what);
+}
+
+Id create_dataset(const File& f, const std::string& name, hid_t type, std::vector<hsize_t> dims,
+                  hsize_t chunk_rows) {
+  const std::string what = "cannot create dataset " + name;
+  std::vector<hsize_t> max = dims;
+  Id dcpl(f.check(H5Pcreate(H5P_DATASET_CREATE), what), H5Pclose);
+  if (chunk_rows > 0) {
+    std::vector<hsize_t> chunk = dims;
+    chunk[0] = chunk_rows;
+    max[0] = H5S_UNLIMITED;
+    for (std::size_t i = 1; i < dims.size(); ++i) {
+      if (dims[i] == 0) max[i] = H5S_UNLIMITED;  // a chunk cannot be empty, nor exceed max
+      chunk[i] = std::max<hsize_t>(dims[i], 1);
+    }
+    f.check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), what);
+  }
+  Id space(f.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), max.data()), what),
+           H5Sclose);
+  return Id(f.check(H5Dcreate2(f, name.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), what),
+            H5Dclose);
+}
+
+template <class T>
+void write_dataset(const File& f, const std::string& name, std::vector<hsize_t> dims,
+                   const T* data) {
+  Id d = create_dataset(f, name, native_type<T>(), std::move(dims));
+  // An empty std::vector may have no storage; HDF5 refuses a null buffer even for 0 elements.
+  if (data)
+    f.check(H5Dwrite(d, native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+            "cannot write " + name);
+}
+
+template <class T>
+void append_row(const File& f, hid_t dset, const std::string& name, const T* row) {
+  const std::string what = "cannot append to " + name;
+  Id space(f.check(H5Dget_space(dset), what), H5Sclose);
+  const int rank = f.check(H5Sget_simple_extent_ndims(space), what);
+  std::vector<hsize_t> dims(rank), start(rank, 0);
+  f.check(H5Sget_simple_extent_dims(space, dims.data(), nullptr), what);
+  std::vector<hsize_t> count = dims;
+  start[0] = dims[0];
+  count[0] = 1;
+  dims[0] += 1;
+  f.check(H5Dset_extent(dset, dims.data()), what);
+  Id file_space(f.check(H5Dget_space(dset), what), H5Sclose);
+  f.check(
+      H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+      what);
+  Id mem_space(f.check(H5Screate_simple(rank, count.data(), nullptr), what), H5Sclose);
+  f.check(H5Dwrite(dset, native_type<T>(), mem_space, file_space, H5P_DEFAULT, row), what);
+}
+
+bool exists(const File& f, const std::string& name) {
+  // H5Lexists fails, rather than answering no, when an intermediate group is missing.
+  for (std::size_t end = name.find('/', 1);; end = name.find('/', end + 1)) {
+    const std::string prefix = name.substr(0, end);
+    if (f.check(H5Lexists(f, prefix.c_str(), H5P_DEFAULT), "cannot look up " + prefix) == 0)
+      return false;
+    if (end == std::string::npos) return true;
+  }
+}
+
+std::string read_string_attr(const File& f, const char* name) {
+  const std::string what = fmt::format("cannot read attribute {}", name);
+  const OpenAttr a = open_attr(f, name, H5T_STRING, H5T_STRING);
+  const H5T_cset_t cset = H5Tget_cset(a.type);
+  if (f.check(H5Tis_variable_str(a.type), what) > 0) {
+    char* p = nullptr;
+    f.check(H5Aread(a.attr, string_type(f, H5T_VARIABLE, cset), &p), what);
+    const std::unique_ptr<char, herr_t (*)(void*)> owned(p, H5free_memory);
+    return p ? std::string(p) : std::string();
+  }
+  const std::size_t size = H5Tget_size(a.type);
+  std::string s(size + 1, '\0');  // room for the terminator HDF5 writes
+  f.check(H5Aread(a.attr, string_type(f, size + 1, cset), s.data()), what);
+  s.resize(s.find('\0'));
+  return s;
+}
+
+double read_double_attr(const File& f, const char* name) {
+  double v = 0;
+  const OpenAttr a = open_attr(f, name, H5T_FLOAT, H5T_INTEGER);
+  f.check(H5Aread(a.attr, H5T_NATIVE_DOUBLE, &v), fmt::format("cannot read attribute {}", name));
+  return v;
+}
+
+std::int64_t read_int_attr(const File& f, const char* name) {
+  std::int64_t v = 0;
+  const OpenAttr a = open_attr(f, name, H5T_INTEGER, H5T_INTEGER);
+  f.check(H5Aread(a.attr, H5T_NATIVE_INT64, &v), fmt::format("cannot read attribute {}", name));
+  return v;
+}
+
+template <class T>
+std::vector<T> read_vector(const File& f, const std::string& name) {
+  const std::string what = "cannot read " + name;
+  if (!exists(f, name)) f.fail("missing dataset " + name);
+  Id d(f.check(H5Dopen2(f, name.c_str(), H5P_DEFAULT), what), H5Dclose);
+  Id type(f.check(H5Dget_type(d), what), H5Tclose);
+  Id space(f.check(H5Dget_space(d), what), H5Sclose);
+  const H5T_class_t expected = std::is_floating_point_v<T> ? H5T_FLOAT : H5T_INTEGER;
+  if (H5Tget_class(type) != expected || f.check(H5Sget_simple_extent_ndims(space), what) != 1)
+    f.fail(fmt::format("{} is not a 1-D {} dataset", name,
+                       expected == H5T_FLOAT ? "floating-point" : "integer"));
+  hsize_t n = 0;
+  f.check(H5Sget_simple_extent_dims(space, &n, nullptr), what);
+  std::vector<T> v(n);
+  if (n > 0) f.check(H5Dread(d, native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), what);
+  return v;
+}
+
+#define RIPPLES_H5_INSTANTIATE(T)                                                                  \
+  template void write_dataset<T>(const File&, const std::string&, std::vector<hsize_t>, const T*); \
+  template void append_row<T>(const File&, hid_t, const std::string&, const T*);                   \
+  template std::vector<T> read_vector<T>(const File&, const std::string&);
+RIPPLES_H5_INSTANTIATE(double)
+RIPPLES_H5_INSTANTIATE(std::uint64_t)
+RIPPLES_H5_INSTANTIATE(std::uint8_t)
+#undef RIPPLES_H5_INSTANTIATE
+
+}  // namespace ripples::h5

@@ -1,0 +1,240 @@
+#include "ripples/io/run_output.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "ripples/io/atomic_file.hpp"
+#include "ripples/io/h5.hpp"
+#include "ripples/version.hpp"
+
+namespace ripples {
+namespace {
+
+constexpr hsize_t kSeriesChunkRows = 1024;
+// A track chunk holds at most this many values (256 KiB), well inside HDF5's 1 MiB chunk cache,
+// so appending a sample does not rewrite a whole chunk on disk.
+constexpr hsize_t kTrackChunkValues = 32768;
+constexpr std::array<const char*, 5> kTrackFields = {"x", "z", "vx", "vz", "omega"};
+
+struct SnapshotEntry {
+  std::string name;  // "000003"
+  real time;
+  std::size_t n;
+};
+
+std::string xdmf_path_for(const std::string& path) {
+  std::filesystem::path p(path);
+  return p.extension() == ".h5" ? p.replace_extension(".xdmf").string() : path + ".xdmf";
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// XDMF 3 (ParaView's Xdmf3ReaderS): a temporal collection of one Polyvertex grid per snapshot,
+// whose heavy data stays in h5_name, a path relative to the XDMF file.
+std::string xdmf_document(const std::string& h5_name, const std::vector<SnapshotEntry>& snaps) {
+  std::string doc =
+      "<?xml version=\"1.0\" ?>\n"
+      "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+      "<Xdmf Version=\"3.0\">\n"
+      " <Domain>\n"
+      "  <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  const std::string file = xml_escape(h5_name);
+  for (const SnapshotEntry& s : snaps) {
+    auto item = [&](const char* field, bool vector, const char* type, int precision) {
+      return fmt::format(
+          "<DataItem Dimensions=\"{}{}\" NumberType=\"{}\" Precision=\"{}\" "
+          "Format=\"HDF\">{}:/snapshots/{}/{}</DataItem>",
+          s.n, vector ? " 3" : "", type, precision, file, s.name, field);
+    };
+    auto attribute = [&](const char* field, bool vector, const char* type, int precision) {
+      return fmt::format(
+          "    <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n     {}\n"
+          "    </Attribute>\n",
+          field, vector ? "Vector" : "Scalar", item(field, vector, type, precision));
+    };
+    doc += fmt::format(
+        "   <Grid Name=\"{}\" GridType=\"Uniform\">\n"
+        "    <Time Value=\"{}\"/>\n"
+        "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" "
+        "NodesPerElement=\"1\"/>\n"
+        "    <Geometry GeometryType=\"XYZ\">\n     {}\n    </Geometry>\n",
+        s.name, s.time, s.n, item("position", true, "Float", 8));
+    doc += attribute("diameter", false, "Float", 8);
+    doc += attribute("velocity", true, "Float", 8);
+    doc += attribute("spin", false, "Float", 8);
+    // VTK has no unsigned 64-bit XDMF type: id is declared Int 8, and HDF5 converts on reading.
+    doc += attribute("id", false, "Int", 8);
+    doc += attribute("fixed", false, "UChar", 1);
+    doc += "   </Grid>\n";
+  }
+  return doc + "  </Grid>\n </Domain>\n</Xdmf>\n";
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  AtomicFile file(path);
+  std::ofstream out(file.temp_path(), std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) throw IoError(fmt::format("'{}': cannot write", file.temp_path()));
+  file.commit();
+}
+
+}  // namespace
+
+struct RunOutput::Impl {
+  explicit Impl(const std::string& path)
+      : file(h5::File::create(path)), xdmf_path(xdmf_path_for(path)) {}
+
+  h5::File file;  // first, so that it closes after the datasets
+  std::string xdmf_path;
+  std::vector<std::string> series_names;  // full dataset paths
+  std::vector<h5::Id> series;
+  std::vector<SnapshotEntry> snapshots;
+  bool tracks_declared = false;
+  std::vector<std::uint64_t> track_ids;
+  h5::Id track_time;
+  std::array<h5::Id, kTrackFields.size()> track_fields;
+};
+
+RunOutput::RunOutput(const std::string& path, const std::string& config_toml,
+                     std::vector<std::string> series_names) {
+  if (series_names.empty() || series_names.front() != "time")
+    throw std::invalid_argument("RunOutput: the first time series must be \"time\"");
+  impl_ = std::make_unique<Impl>(path);
+  const h5::File& f = impl_->file;
+  h5::write_string(f, "/config", config_toml);
+  h5::write_attr(f, f, "ripples_version", std::string(version));
+  h5::write_attr(f, f, "git_hash", std::string(git_hash));
+  h5::write_attr(f, f, "units", std::string("d, sqrt(d/g), m"));
+  h5::create_group(f, "/timeseries", /*track_order=*/true);  // columns in the order given
+  h5::create_group(f, "/snapshots");  // zero-padded names: name order is time order
+  h5::create_group(f, "/tracks");
+  for (const std::string& name : series_names) {
+    impl_->series_names.push_back("/timeseries/" + name);
+    impl_->series.push_back(h5::create_dataset(f, impl_->series_names.back(), H5T_NATIVE_DOUBLE,
+                                               {0}, kSeriesChunkRows));
+  }
+  std::error_code ignored;  // an XDMF file of an earlier run would list snapshots we overwrote
+  std::filesystem::remove(impl_->xdmf_path, ignored);
+}
+
+RunOutput::~RunOutput() = default;
+
+void RunOutput::append_row(std::span<const real> values) {
+  if (values.size() != impl_->series.size())
+    throw std::invalid_argument(fmt::format("RunOutput::append_row: {} values for {} series",
+                                            values.size(), impl_->series.size()));
+  for (std::size_t i = 0; i < values.size(); ++i)
+    h5::append_row(impl_->file, impl_->series[i], impl_->series_names[i], &values[i]);
+}
+
+void RunOutput::write_snapshot(std::uint64_t step, real time, const Grains& g) {
+  const h5::File& f = impl_->file;
+  const std::size_t n = g.size();
+  const std::string name = fmt::format("{:06}", impl_->snapshots.size());
+  const std::string group = "/snapshots/" + name;
+  const h5::Id handle = h5::create_group(f, group);
+  h5::write_attr(f, handle, "time", static_cast<double>(time));
+  h5::write_attr(f, handle, "step", step);
+
+  std::vector<real> position(3 * n), velocity(3 * n), diameter(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    position[3 * i] = g.x[i];
+    position[3 * i + 2] = g.z[i];
+    velocity[3 * i] = g.vx[i];
+    velocity[3 * i + 2] = g.vz[i];
+    diameter[i] = g.diameter(i);
+  }
+  h5::write_dataset(f, group + "/position", {n, 3}, position.data());
+  h5::write_dataset(f, group + "/velocity", {n, 3}, velocity.data());
+  h5::write_vector<real>(f, group + "/spin", g.omega);
+  h5::write_vector<real>(f, group + "/diameter", diameter);
+  h5::write_vector<std::uint64_t>(f, group + "/id", g.id);
+  h5::write_vector<std::uint8_t>(f, group + "/fixed", g.fixed);
+  impl_->snapshots.push_back({name, time, n});
+
+  f.flush();  // the XDMF file only lists snapshots that are on disk
+  write_text_atomically(
+      impl_->xdmf_path,
+      xdmf_document(std::filesystem::path(f.path()).filename().string(), impl_->snapshots));
+}
+
+void RunOutput::set_tracks(std::span<const std::uint64_t> ids) {
+  if (impl_->tracks_declared) throw std::logic_error("RunOutput::set_tracks: called twice");
+  const h5::File& f = impl_->file;
+  const hsize_t m = ids.size();
+  const hsize_t rows = std::clamp<hsize_t>(kTrackChunkValues / std::max<hsize_t>(m, 1), 1, 1024);
+  h5::write_vector(f, "/tracks/ids", ids);
+  impl_->track_time =
+      h5::create_dataset(f, "/tracks/time", H5T_NATIVE_DOUBLE, {0}, kSeriesChunkRows);
+  for (std::size_t k = 0; k < kTrackFields.size(); ++k)
+    impl_->track_fields[k] = h5::create_dataset(f, std::string("/tracks/") + kTrackFields[k],
+                                                H5T_NATIVE_DOUBLE, {0, m}, rows);
+  impl_->track_ids.assign(ids.begin(), ids.end());
+  impl_->tracks_declared = true;
+}
+
+void RunOutput::append_track_sample(real time, const Grains& g,
+                                    std::span<const std::size_t> index) {
+  if (!impl_->tracks_declared)
+    throw std::logic_error("RunOutput::append_track_sample: set_tracks was not called");
+  const std::vector<std::uint64_t>& ids = impl_->track_ids;
+  if (index.size() != ids.size())
+    throw std::invalid_argument(fmt::format(
+        "RunOutput::append_track_sample: {} indices for {} tracks", index.size(), ids.size()));
+  for (std::size_t k = 0; k < ids.size(); ++k)
+    if (index[k] >= g.size() || g.id[index[k]] != ids[k])
+      throw std::invalid_argument(fmt::format(
+          "RunOutput::append_track_sample: index {} is not grain id {}", index[k], ids[k]));
+
+  const h5::File& f = impl_->file;
+  h5::append_row(f, impl_->track_time, "/tracks/time", &time);
+  const std::array<const std::vector<real>*, kTrackFields.size()> fields = {&g.x, &g.z, &g.vx,
+                                                                            &g.vz, &g.omega};
+  std::vector<real> row(ids.size());
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    for (std::size_t j = 0; j < ids.size(); ++j) row[j] = (*fields[k])[index[j]];
+    h5::append_row(f, impl_->track_fields[k], std::string("/tracks/") + kTrackFields[k],
+                   row.data());
+  }
+}
+
+void RunOutput::flush() {
+  impl_->file.flush();
+}
+
+const std::string& RunOutput::path() const {
+  return impl_->file.path();
+}
+
+std::size_t RunOutput::snapshot_count() const {
+  return impl_->snapshots.size();
+}
+
+}  // namespace ripples

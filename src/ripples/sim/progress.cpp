@@ -1,0 +1,34 @@
+#include "ripples/sim/progress.hpp"
+
+#include <fmt/format.h>
+
+namespace ripples {
+
+ProgressMeter::ProgressMeter(std::string label, real interval_s)
+    : label_(std::move(label)), interval_(interval_s) {}
+
+void ProgressMeter::update(real sim_time, real t_end, std::uint64_t steps, std::size_t grains,
+                           bool force) {
+  const auto now = Clock::now();
+  if (!started_) {
+    start_ = last_ = now;
+    steps0_ = steps;
+    started_ = true;
+    return;
+  }
+  if (interval_ <= 0) return;
+  if (!force && std::chrono::duration<double>(now - last_).count() < interval_) return;
+  last_ = now;
+  const double wall = std::chrono::duration<double>(now - start_).count();
+  const double rate = wall > 0 ? static_cast<double>(steps - steps0_) / wall : 0;
+  std::string eta = "";
+  if (t_end > 0 && sim_time > 0 && wall > 0) {
+    const double left = wall / sim_time * (t_end - sim_time);  // sim_time counted from this stage
+    eta = fmt::format(" | left {:.0f} s", left > 0 ? left : 0);
+  }
+  fmt::print(stderr, "[{}] t = {:.2f}{} sqrt(d/g) | wall {:.1f} s | {:.3g} steps/s | {:.3g} particle-steps/s{}\n",
+             label_, sim_time, t_end > 0 ? fmt::format(" / {:.2f}", t_end) : "", wall, rate,
+             rate * static_cast<double>(grains), eta);
+}
+
+}  // namespace ripples
