@@ -121,3 +121,23 @@ TEST(NeighborList, ListStaysCompleteBetweenRebuildsDuringARun) {
   }
   EXPECT_GT(sim.neighbors().build_count(), 3u);
 }
+
+TEST(NeighborList, CostsNothingPerEmptyCell) {
+  // The same 2,000-grain bed in a box 100 d high and in one 10^7 d high with one grain at the
+  // top: the cell table holds only occupied cells, so memory is the same (a dense grid would
+  // need 10^7 / 1.4 rows of cells) and the lists are identical apart from the extra grain.
+  Grains low = random_grains(2000, 100, 12, 21);
+  Grains high = low;
+  low.add(1.0, 50, 90);
+  high.add(1.0, 50, 1e7);
+  NeighborList a, b;
+  a.configure(100, 0.2, 0.6);
+  b.configure(100, 0.2, 0.6);
+  std::vector<real> ha, hb;
+  a.build(low, ha);
+  b.build(high, hb);
+  EXPECT_EQ(a.memory_bytes(), b.memory_bytes());
+  EXPECT_EQ(listed(a), listed(b));
+  // O(N) memory: a few tens of bytes per grain, not per cell.
+  EXPECT_LT(a.memory_bytes(), 200 * low.size());
+}

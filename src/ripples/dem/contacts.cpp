@@ -133,9 +133,12 @@ ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vecto
 
 ContactStats compute_floor_contacts(Grains& g, std::vector<real>& wall_history,
                                     const ContactParams& p, real dt) {
-  ContactStats st;
-  const std::size_t n = g.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g.size());
+  std::size_t contacts = 0;
+  real max_overlap = 0;
+#pragma omp parallel for schedule(static) if (n >= kParallelMinGrains) \
+    reduction(+ : contacts) reduction(max : max_overlap)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
     const real overlap = g.radius[i] - g.z[i];
     if (overlap <= 0 || g.fixed[i]) {
       wall_history[i] = 0;
@@ -148,10 +151,10 @@ ContactStats compute_floor_contacts(Grains& g, std::vector<real>& wall_history,
     g.fx[i] -= f.ft;
     g.fz[i] += f.fn;
     g.torque[i] += g.radius[i] * f.ft;
-    ++st.contacts;
-    st.max_overlap = std::fmax(st.max_overlap, overlap);
+    ++contacts;
+    max_overlap = std::fmax(max_overlap, overlap);
   }
-  return st;
+  return {contacts, max_overlap};
 }
 
 }  // namespace ripples

@@ -129,12 +129,21 @@ void NeighborList::build(const Grains& g, std::vector<real>& history) {
 bool NeighborList::needs_rebuild(const Grains& g) const {
   if (x0_.size() != g.size()) return true;
   const real limit2 = real(0.25) * skin_ * skin_;
-  const std::size_t n = g.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g.size());
+  bool moved = false;
+#pragma omp parallel for schedule(static) if (n >= kParallelMinGrains) reduction(|| : moved)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
     const real dx = min_image(g.x[i] - x0_[i], lx_), dz = g.z[i] - z0_[i];
-    if (dx * dx + dz * dz > limit2) return true;
+    moved = moved || (dx * dx + dz * dz > limit2);
   }
-  return false;
+  return moved;
+}
+
+std::size_t NeighborList::memory_bytes() const {
+  auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return bytes(keys_) + bytes(cell_count_) + bytes(cell_begin_) + bytes(grain_slot_) + bytes(order_) +
+         bytes(fill_) + bytes(start_) + bytes(partner_) + bytes(old_start_) + bytes(old_partner_) +
+         bytes(old_history_) + bytes(x0_) + bytes(z0_);
 }
 
 }  // namespace ripples

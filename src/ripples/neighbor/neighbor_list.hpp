@@ -34,6 +34,8 @@ class NeighborList {
   std::size_t pair_count() const { return partner_.size(); }
   std::uint64_t build_count() const { return builds_; }
   real cell_size() const { return cell_; }
+  // Heap memory held by the list and its cell table.
+  std::size_t memory_bytes() const;
 
  private:
   std::uint32_t find_or_insert(std::int64_t key);
