@@ -34,10 +34,11 @@ int main(int argc, char** argv) {
   cfg.bed.count = grains;
   cfg.time.dt = 1e-3;
   cfg.bed.ke_per_grain_tolerance = 1e-5;
-  Grains bed;
+  Bed poured;
+  Grains& bed = poured.grains;
   if (std::filesystem::exists(bed_path)) {
     BedFileInfo info;
-    bed = load_bed(bed_path, &info);
+    bed = load_bed(bed_path, &info, &poured.springs);
     if (bed.count_free() != grains || info.lx != lx) {
       fmt::print(stderr, "{} holds another bed ({} grains, lx {}): remove it\n", bed_path, bed.count_free(), info.lx);
       return 2;
@@ -46,15 +47,15 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "pouring and settling {} grains (once; saved to {})...\n", grains, bed_path);
     const auto t0 = std::chrono::steady_clock::now();
     SettleReport rep;
-    bed = pour_bed(cfg, nullptr, &rep);
+    poured = pour_bed(cfg, nullptr, &rep);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     fmt::print(stderr, "settled in {:.1f} sqrt(d/g), {} steps, {:.1f} s\n", rep.time, rep.steps, wall);
-    save_bed(bed_path, bed, {lx, cfg.domain.height, "flat"});
+    save_bed(bed_path, bed, {lx, cfg.domain.height, "flat"}, poured.springs);
   }
   const SimParams params = make_sim_params(cfg, bed);
   for (int nt : threads) {
     omp_set_num_threads(nt);
-    Simulation sim(bed, params);
+    Simulation sim(bed, params, poured.springs);
     sim.run_steps(200);  // warm-up
     const std::uint64_t builds0 = sim.neighbors().build_count();
     const auto t0 = std::chrono::steady_clock::now();

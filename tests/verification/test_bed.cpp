@@ -1,7 +1,11 @@
 // Poured beds: volume fraction, depth against N / (phi_b L_x), sine beds, floors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+
+#include "ripples/io/run_output.hpp"
 
 #include "ripples/analysis/bed_profile.hpp"
 #include "ripples/setup/bed.hpp"
@@ -36,7 +40,7 @@ class PouredBed : public ::testing::TestWithParam<FloorKind> {};
 TEST_P(PouredBed, SettlesToDocumentedVolumeFractionAndDepth) {
   const Config cfg = small_bed(GetParam());
   SettleReport rep;
-  const Grains bed = pour_bed(cfg, nullptr, &rep);
+  const Grains bed = pour_bed(cfg, nullptr, &rep).grains;
   ASSERT_TRUE(rep.settled);
   EXPECT_LT(rep.ke_per_grain, cfg.bed.ke_per_grain_tolerance);
   EXPECT_EQ(bed.count_free(), cfg.bed.count);
@@ -71,7 +75,7 @@ TEST(SineBed, SurfaceFollowsTheRequestedSine) {
   cfg.bed.shape = BedShape::sine;
   cfg.bed.amplitude = 2;
   cfg.bed.wavenumber_mode = 2;
-  const Grains bed = pour_bed(cfg, nullptr, nullptr);
+  const Grains bed = pour_bed(cfg, nullptr, nullptr).grains;
   // Surface height per column of width 4 d: the top of the highest free grain. Project it on
   // sin and cos of k x: the sine coefficient is the amplitude, the cosine one near zero.
   const real k = 2 * M_PI * cfg.bed.wavenumber_mode / cfg.domain.lx;
@@ -93,4 +97,50 @@ TEST(SineBed, SurfaceFollowsTheRequestedSine) {
   EXPECT_LT(std::fabs(a_cos), 0.5);
   // The count is close to the requested one (documented: not exact for a sine bed).
   EXPECT_NEAR(static_cast<real>(bed.count_free()), cfg.bed.count, 0.1 * cfg.bed.count);
+}
+
+namespace {
+// Median displacement of the grains between two states of the same grains [d]. The median, not
+// the maximum: a few small grains resting on the flat floor roll freely (the model has no rolling
+// resistance) and move by a few 1e-2 d whatever the history.
+real median_displacement(const Grains& a, const Grains& b, real lx) {
+  std::vector<real> d(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    real dx = std::fabs(a.x[i] - b.x[i]);
+    dx = std::min(dx, lx - dx);
+    d[i] = std::hypot(dx, a.z[i] - b.z[i]);
+  }
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2];
+}
+}  // namespace
+
+TEST(SavedBed, RestartWithItsContactHistoryStaysAtRest) {
+  Config cfg = small_bed(FloorKind::flat);
+  const Bed bed = pour_bed(cfg, nullptr, nullptr);
+  ASSERT_FALSE(bed.springs.empty());
+  const std::string path = ::testing::TempDir() + "/restart_bed.h5";
+  save_bed(path, bed.grains, {cfg.domain.lx, cfg.domain.height, "flat"}, bed.springs);
+  ContactSprings springs;
+  BedFileInfo info;
+  Grains loaded = load_bed(path, &info, &springs);
+  EXPECT_EQ(springs.spring, bed.springs.spring);
+  EXPECT_EQ(springs.wall_spring, bed.springs.wall_spring);
+  const SimParams params = make_sim_params(cfg, loaded);
+  // With the springs, the settled bed holds: friction already carries its share of the load.
+  Simulation with(loaded, params, springs);
+  // Without them every contact starts unloaded in shear and the bed slumps until they load again.
+  Simulation without(loaded, params);
+  while (with.time() < 5) {
+    with.step();
+    without.step();
+  }
+  const real held = median_displacement(with.grains(), loaded, cfg.domain.lx);
+  const real slumped = median_displacement(without.grains(), loaded, cfg.domain.lx);
+  std::printf("median displacement over 5 sqrt(d/g): %.3g d with the springs, %.3g d without\n", held,
+              slumped);
+  // Measured: 1.9e-4 d with the springs, 1.3e-3 d without. The bound 5e-4 d is a quarter of the
+  // elastic overlap of a buried contact (~2e-3 d); the factor 3 shows the history matters.
+  EXPECT_LT(held, 5e-4);
+  EXPECT_GT(slumped, 3 * held);
 }

@@ -25,6 +25,7 @@ struct ContactWorkspace {
 };
 
 // Grain-grain contacts over the half neighbour list; history[k] is the tangential spring of pair k.
+// dt is the time over which the springs advance (0 re-evaluates the forces of a state as it is).
 ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vector<real>& history,
                                    const ContactParams& p, real lx, real dt, ContactWorkspace& ws);
 

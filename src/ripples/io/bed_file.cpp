@@ -23,7 +23,8 @@ bool valid_floor(const std::string& floor) {
 
 }  // namespace
 
-void save_bed(const std::string& path, const Grains& g, const BedFileInfo& info) {
+void save_bed(const std::string& path, const Grains& g, const BedFileInfo& info,
+              const ContactSprings& springs) {
   if (!valid_floor(info.floor))
     throw std::invalid_argument(
         fmt::format("save_bed: floor '{}' is not rough or flat", info.floor));
@@ -46,11 +47,48 @@ void save_bed(const std::string& path, const Grains& g, const BedFileInfo& info)
   h5::write_vector<real>(f, "/grains/diameter", diameter);
   h5::write_vector<std::uint8_t>(f, "/grains/fixed", g.fixed);
   h5::write_vector<std::uint64_t>(f, "/grains/id", g.id);
+  h5::create_group(f, "/contacts");
+  h5::write_vector<std::uint64_t>(f, "/contacts/id_a", springs.id_a);
+  h5::write_vector<std::uint64_t>(f, "/contacts/id_b", springs.id_b);
+  h5::write_vector<real>(f, "/contacts/spring", springs.spring);
+  h5::write_vector<std::uint64_t>(f, "/contacts/wall_id", springs.wall_id);
+  h5::write_vector<real>(f, "/contacts/wall_spring", springs.wall_spring);
   f.close();
   out.commit();
 }
 
-Grains load_bed(const std::string& path, BedFileInfo* info) {
+namespace {
+
+// /contacts: equal lengths, finite springs, ids of grains that exist.
+ContactSprings read_springs(const h5::File& f, const std::vector<std::uint64_t>& sorted_ids) {
+  ContactSprings s;
+  if (!h5::exists(f, "/contacts")) return s;
+  s.id_a = h5::read_vector<std::uint64_t>(f, "/contacts/id_a");
+  s.id_b = h5::read_vector<std::uint64_t>(f, "/contacts/id_b");
+  s.spring = h5::read_vector<real>(f, "/contacts/spring");
+  s.wall_id = h5::read_vector<std::uint64_t>(f, "/contacts/wall_id");
+  s.wall_spring = h5::read_vector<real>(f, "/contacts/wall_spring");
+  if (s.id_a.size() != s.spring.size() || s.id_b.size() != s.spring.size())
+    f.fail("/contacts/id_a, id_b and spring differ in length");
+  if (s.wall_id.size() != s.wall_spring.size())
+    f.fail("/contacts/wall_id and wall_spring differ in length");
+  auto known = [&](std::uint64_t id) { return std::binary_search(sorted_ids.begin(), sorted_ids.end(), id); };
+  for (std::size_t k = 0; k < s.spring.size(); ++k) {
+    if (!std::isfinite(s.spring[k])) f.fail(fmt::format("/contacts/spring[{}] is not finite", k));
+    if (!known(s.id_a[k]) || !known(s.id_b[k]))
+      f.fail(fmt::format("/contacts entry {} names grain ids {} and {}, not both in /grains/id", k,
+                         s.id_a[k], s.id_b[k]));
+  }
+  for (std::size_t k = 0; k < s.wall_spring.size(); ++k) {
+    if (!std::isfinite(s.wall_spring[k])) f.fail(fmt::format("/contacts/wall_spring[{}] is not finite", k));
+    if (!known(s.wall_id[k])) f.fail(fmt::format("/contacts/wall_id[{}] = {} is not in /grains/id", k, s.wall_id[k]));
+  }
+  return s;
+}
+
+}  // namespace
+
+Grains load_bed(const std::string& path, BedFileInfo* info, ContactSprings* springs) {
   const h5::File f = h5::File::open_read(path);
   const std::string format = h5::read_string_attr(f, "format");
   if (format != kFormat) f.fail(fmt::format("format '{}' is not '{}'", format, kFormat));
@@ -106,6 +144,7 @@ Grains load_bed(const std::string& path, BedFileInfo* info) {
     g.add(diameter[i], x[i], z[i], vx[i], vz[i], omega[i], fixed[i] != 0);  // zeroes v if fixed
     g.id[i] = id[i];
   }
+  if (springs) *springs = read_springs(f, sorted);
   if (info) *info = std::move(read_info);
   return g;
 }

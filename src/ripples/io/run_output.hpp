@@ -13,7 +13,8 @@
 //
 // Bed file layout: /grains/{x, z, vx, vz, omega, diameter} float64 (N), /grains/fixed uint8 (N),
 // /grains/id uint64 (N); attrs on /: format = "ripples-bed", format_version = 1, lx, height,
-// floor ("rough" | "flat").
+// floor ("rough" | "flat"). Optional, the contact history: /contacts/{id_a, id_b} uint64 (M),
+// /contacts/spring float64 (M), /contacts/wall_id uint64 (W), /contacts/wall_spring float64 (W).
 #pragma once
 
 #include <cstdint>
@@ -23,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "ripples/core/contact_springs.hpp"
 #include "ripples/core/grains.hpp"
 
 namespace ripples {
@@ -65,8 +67,9 @@ struct BedFileInfo {
   std::string floor;  // "rough" or "flat"
 };
 
-void save_bed(const std::string& path, const Grains& g, const BedFileInfo& info);
-// Throws IoError naming the file and what is wrong.
-Grains load_bed(const std::string& path, BedFileInfo* info);
+void save_bed(const std::string& path, const Grains& g, const BedFileInfo& info,
+              const ContactSprings& springs = {});
+// Throws IoError naming the file and what is wrong. A file without /contacts gives no springs.
+Grains load_bed(const std::string& path, BedFileInfo* info, ContactSprings* springs = nullptr);
 
 }  // namespace ripples

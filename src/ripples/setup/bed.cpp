@@ -81,7 +81,7 @@ void add_lattice(Grains& g, const Config& cfg, std::uint64_t count, real z0, std
   }
 }
 
-Grains settled_or_throw(Simulation& sim, const Config& cfg, real min_time, const Progress& progress,
+Bed settled_or_throw(Simulation& sim, const Config& cfg, real min_time, const Progress& progress,
                         SettleReport* report) {
   const SettleReport rep = settle(sim, cfg, min_time, progress);
   if (report) {
@@ -95,7 +95,7 @@ Grains settled_or_throw(Simulation& sim, const Config& cfg, real min_time, const
         "the bed did not settle: kinetic energy per grain {:.3g} m g d after {:.4g} sqrt(d/g), "
         "above bed.ke_per_grain_tolerance = {:.3g}; raise bed.max_settle_time or the tolerance",
         rep.ke_per_grain, rep.time, cfg.bed.ke_per_grain_tolerance));
-  return sim.grains();
+  return {sim.grains(), sim.springs()};
 }
 
 real bed_floor_top(const Config& cfg) {
@@ -104,7 +104,7 @@ real bed_floor_top(const Config& cfg) {
 
 }  // namespace
 
-Grains pour_bed(const Config& cfg, const Progress& progress, SettleReport* report) {
+Bed pour_bed(const Config& cfg, const Progress& progress, SettleReport* report) {
   std::mt19937_64 rng(cfg.bed.seed);
   Grains g;
   if (cfg.domain.floor == FloorKind::rough) add_rough_floor(g, cfg, rng);
@@ -122,11 +122,9 @@ Grains pour_bed(const Config& cfg, const Progress& progress, SettleReport* repor
   const real top = sim.grains().z.empty() ? 0 : *std::max_element(sim.grains().z.begin(), sim.grains().z.end());
   const real min_time = 2 * std::sqrt(2 * top);
   if (report) *report = {};
-  Grains bed = settled_or_throw(sim, cfg, min_time, progress, report);
-  if (!sine) {
-    renumber(bed);
-    return bed;
-  }
+  Bed poured = settled_or_throw(sim, cfg, min_time, progress, report);
+  if (!sine) return poured;  // ids are 0..n-1 in storage order already
+  const Grains& bed = poured.grains;
   // Carve: remove free grains above (surface - A) + A sin(k x), then relax again.
   const Profile prof = volume_fraction_profile(bed, cfg.domain.lx, 0.1, cfg.domain.height, true);
   const BedMeasure m = measure_bed(prof, bed_floor_top(cfg) + 1, 2);
@@ -138,9 +136,7 @@ Grains pour_bed(const Config& cfg, const Progress& progress, SettleReport* repor
       carved.add(2 * bed.radius[i], bed.x[i], bed.z[i], 0, 0, 0, bed.fixed[i] != 0);
   }
   Simulation relax(std::move(carved), sim.params());
-  Grains out = settled_or_throw(relax, cfg, 1, progress, report);
-  renumber(out);
-  return out;
+  return settled_or_throw(relax, cfg, 1, progress, report);
 }
 
 Grains explicit_grains(const Config& cfg) {
@@ -148,19 +144,20 @@ Grains explicit_grains(const Config& cfg) {
   std::mt19937_64 rng(cfg.bed.seed);
   if (cfg.bed.include_floor) add_rough_floor(g, cfg, rng);
   for (const ExplicitGrain& e : cfg.bed.grains) g.add(e.diameter, e.x, e.z, e.vx, e.vz, e.omega, e.fixed);
-  renumber(g);
   return g;
 }
 
-Grains initial_grains(const Config& cfg, const Progress& progress, SettleReport* report) {
+Bed initial_bed(const Config& cfg, const Progress& progress, SettleReport* report) {
   switch (cfg.bed.source) {
     case BedSource::pour:
       return pour_bed(cfg, progress, report);
     case BedSource::grains:
-      return explicit_grains(cfg);
+      return {explicit_grains(cfg), {}};
     case BedSource::file: {
       BedFileInfo info;
-      Grains g = load_bed(cfg.bed.file, &info);
+      Bed bed;
+      bed.grains = load_bed(cfg.bed.file, &info, &bed.springs);
+      const Grains& g = bed.grains;
       if (std::fabs(info.lx - cfg.domain.lx) > 1e-9 * cfg.domain.lx)
         throw ConfigError(fmt::format("bed.file = \"{}\" was made for domain.lx = {}, but domain.lx = {}",
                                       cfg.bed.file, info.lx, cfg.domain.lx));
@@ -168,14 +165,10 @@ Grains initial_grains(const Config& cfg, const Progress& progress, SettleReport*
         if (g.z[i] + g.radius[i] > cfg.domain.height)
           throw ConfigError(fmt::format("bed.file = \"{}\": grain {} reaches z = {}, above domain.height = {}",
                                         cfg.bed.file, g.id[i], g.z[i] + g.radius[i], cfg.domain.height));
-      return g;
+      return bed;
     }
   }
   throw std::logic_error("unknown bed source");
-}
-
-void renumber(Grains& g) {
-  for (std::size_t i = 0; i < g.size(); ++i) g.id[i] = i;
 }
 
 }  // namespace ripples

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "ripples/config/config.hpp"
+#include "ripples/core/contact_springs.hpp"
 #include "ripples/core/grains.hpp"
 
 namespace ripples {
@@ -32,6 +33,12 @@ struct SettleReport {
 
 using Progress = std::function<void(const Simulation&)>;
 
+// A bed: the grains and the contact history that holds them in place.
+struct Bed {
+  Grains grains;
+  ContactSprings springs;
+};
+
 // Runs until the mean kinetic energy per free grain is below cfg.bed.ke_per_grain_tolerance
 // (checked every 0.1 time units after a minimum of min_time), or cfg.bed.max_settle_time.
 SettleReport settle(Simulation& sim, const Config& cfg, real min_time, const Progress& progress);
@@ -40,15 +47,12 @@ SettleReport settle(Simulation& sim, const Config& cfg, real min_time, const Pro
 // it pours extra grains, carves the surface to Z(x) = A sin(k x) and relaxes again (the final
 // count is then close to, not exactly, cfg.bed.count). Throws std::runtime_error if the bed does
 // not settle within bed.max_settle_time.
-Grains pour_bed(const Config& cfg, const Progress& progress, SettleReport* report);
+Bed pour_bed(const Config& cfg, const Progress& progress, SettleReport* report);
 
 // The grains of bed.source = "grains": the listed grains, plus the rough floor if asked.
 Grains explicit_grains(const Config& cfg);
 
-// The initial grains of a run for any bed.source.
-Grains initial_grains(const Config& cfg, const Progress& progress, SettleReport* report);
-
-// Renumbers ids 0..n-1 in storage order.
-void renumber(Grains& g);
+// The initial bed of a run for any bed.source.
+Bed initial_bed(const Config& cfg, const Progress& progress, SettleReport* report);
 
 }  // namespace ripples

@@ -31,15 +31,15 @@ void ensure_writable_dir(const std::string& dir) {
   fs::remove(probe, ec);
 }
 
-Grains build_initial(const Config& cfg) {
+Bed build_initial(const Config& cfg) {
   ProgressMeter meter("settle", cfg.output.progress_interval);
   auto progress = [&](const Simulation& sim) { meter.update(sim.time(), 0, sim.step_count(), sim.grains().size()); };
   SettleReport rep;
-  Grains g = initial_grains(cfg, progress, &rep);
+  Bed bed = initial_bed(cfg, progress, &rep);
   if (cfg.bed.source == BedSource::pour)
     fmt::print(stderr, "[settle] bed of {} grains settled in {:.1f} sqrt(d/g) ({} steps), kinetic energy {:.2g} m g d per grain\n",
-               g.count_free(), rep.time, rep.steps, rep.ke_per_grain);
-  return g;
+               bed.grains.count_free(), rep.time, rep.steps, rep.ke_per_grain);
+  return bed;
 }
 
 std::vector<std::size_t> track_indices(const Config& cfg, const Grains& g) {
@@ -70,9 +70,9 @@ struct Trigger {
 }  // namespace
 
 std::size_t make_bed(const Config& cfg, const std::string& path) {
-  Grains g = build_initial(cfg);
-  save_bed(path, g, {cfg.domain.lx, cfg.domain.height, floor_name(cfg.domain.floor)});
-  return g.size();
+  const Bed bed = build_initial(cfg);
+  save_bed(path, bed.grains, {cfg.domain.lx, cfg.domain.height, floor_name(cfg.domain.floor)}, bed.springs);
+  return bed.grains.size();
 }
 
 RunResult run_case(const Config& cfg) {
@@ -85,13 +85,14 @@ RunResult run_case(const Config& cfg) {
     f << toml;
     if (!f) throw IoError(fmt::format("cannot write {}/config.toml", res.dir));
   }
-  Grains g = build_initial(cfg);
+  Bed bed = build_initial(cfg);
   res.bed_file = (fs::path(res.dir) / "bed.h5").string();
-  save_bed(res.bed_file, g, {cfg.domain.lx, cfg.domain.height, floor_name(cfg.domain.floor)});
+  save_bed(res.bed_file, bed.grains, {cfg.domain.lx, cfg.domain.height, floor_name(cfg.domain.floor)},
+           bed.springs);
 
-  const std::vector<std::size_t> tracked = track_indices(cfg, g);
-  const SimParams params = make_sim_params(cfg, g);
-  Simulation sim(std::move(g), params);
+  const std::vector<std::size_t> tracked = track_indices(cfg, bed.grains);
+  const SimParams params = make_sim_params(cfg, bed.grains);
+  Simulation sim(std::move(bed.grains), params, bed.springs);
   res.run_file = (fs::path(res.dir) / "run.h5").string();
   RunOutput out(res.run_file, toml,
                 {"time", "step", "kinetic_energy", "potential_energy", "elastic_energy", "contacts", "max_overlap"});

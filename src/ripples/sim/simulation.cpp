@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 #include "ripples/core/box.hpp"
 #include "ripples/dem/integrator.hpp"
@@ -28,19 +29,61 @@ SimParams make_sim_params(const Config& cfg, const Grains& g) {
   return p;
 }
 
-Simulation::Simulation(Grains grains, const SimParams& params) : g_(std::move(grains)), p_(params) {
+Simulation::Simulation(Grains grains, const SimParams& params, const ContactSprings& springs)
+    : g_(std::move(grains)), p_(params) {
   real rmax = 0.5;
   for (real r : g_.radius) rmax = std::max(rmax, r);
   nl_.configure(p_.lx, p_.skin, rmax);
   wall_history_.assign(g_.size(), 0);
   nl_.build(g_, history_);
-  compute_forces();
+  import_springs(springs);
+  compute_forces(0);
 }
 
-void Simulation::compute_forces() {
+void Simulation::import_springs(const ContactSprings& springs) {
+  if (springs.empty()) return;
+  std::unordered_map<std::uint64_t, std::uint32_t> index;
+  index.reserve(g_.size());
+  for (std::size_t i = 0; i < g_.size(); ++i) index[g_.id[i]] = static_cast<std::uint32_t>(i);
+  const auto& start = nl_.start();
+  const auto& partner = nl_.partner();
+  for (std::size_t k = 0; k < springs.spring.size(); ++k) {
+    const auto a = index.find(springs.id_a[k]), b = index.find(springs.id_b[k]);
+    if (a == index.end() || b == index.end()) continue;
+    const std::uint32_t i = std::min(a->second, b->second), j = std::max(a->second, b->second);
+    const auto first = partner.begin() + start[i], last = partner.begin() + start[i + 1];
+    const auto it = std::lower_bound(first, last, j);  // partners are sorted
+    if (it != last && *it == j) history_[static_cast<std::size_t>(it - partner.begin())] = springs.spring[k];
+  }
+  for (std::size_t k = 0; k < springs.wall_spring.size(); ++k) {
+    const auto a = index.find(springs.wall_id[k]);
+    if (a != index.end()) wall_history_[a->second] = springs.wall_spring[k];
+  }
+}
+
+ContactSprings Simulation::springs() const {
+  ContactSprings s;
+  const auto& start = nl_.start();
+  const auto& partner = nl_.partner();
+  for (std::size_t i = 0; i < g_.size(); ++i) {
+    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+      if (history_[k] == 0) continue;
+      s.id_a.push_back(g_.id[i]);
+      s.id_b.push_back(g_.id[partner[k]]);
+      s.spring.push_back(history_[k]);
+    }
+    if (wall_history_[i] != 0) {
+      s.wall_id.push_back(g_.id[i]);
+      s.wall_spring.push_back(wall_history_[i]);
+    }
+  }
+  return s;
+}
+
+void Simulation::compute_forces(real spring_dt) {
   reset_forces(g_, p_.gravity);
-  stats_ = compute_pair_contacts(g_, nl_, history_, p_.contact, p_.lx, p_.dt, workspace_);
-  const ContactStats wall = compute_floor_contacts(g_, wall_history_, p_.contact, p_.dt);
+  stats_ = compute_pair_contacts(g_, nl_, history_, p_.contact, p_.lx, spring_dt, workspace_);
+  const ContactStats wall = compute_floor_contacts(g_, wall_history_, p_.contact, spring_dt);
   stats_.contacts += wall.contacts;
   stats_.max_overlap = std::max(stats_.max_overlap, wall.max_overlap);
 }
@@ -50,7 +93,7 @@ void Simulation::step() {
   kick(g_, half);
   drift(g_, p_.dt, p_.lx, p_.height);
   if (nl_.needs_rebuild(g_)) nl_.build(g_, history_);
-  compute_forces();
+  compute_forces(p_.dt);
   kick(g_, half);
   time_ += p_.dt;
   ++steps_;

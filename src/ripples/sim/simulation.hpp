@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ripples/config/config.hpp"
+#include "ripples/core/contact_springs.hpp"
 #include "ripples/core/grains.hpp"
 #include "ripples/dem/contacts.hpp"
 #include "ripples/neighbor/neighbor_list.hpp"
@@ -39,7 +40,9 @@ struct Energy {
 
 class Simulation {
  public:
-  Simulation(Grains grains, const SimParams& params);
+  // springs: the contact history to start from (a saved bed); pairs not in contact are ignored.
+  // The forces of the initial state are evaluated without advancing the springs.
+  Simulation(Grains grains, const SimParams& params, const ContactSprings& springs = {});
 
   void step();
   void run_steps(std::uint64_t n) {
@@ -54,11 +57,15 @@ class Simulation {
   const NeighborList& neighbors() const { return nl_; }
   const ContactStats& last_contacts() const { return stats_; }
 
+  // The current contact history, by grain id (non-zero springs only).
+  ContactSprings springs() const;
+
   Energy energy() const;
   real kinetic_energy_per_free_grain() const;
 
  private:
-  void compute_forces();
+  void compute_forces(real spring_dt);
+  void import_springs(const ContactSprings& springs);
 
   Grains g_;
   SimParams p_;
