@@ -21,6 +21,7 @@ test: build
 
 # bed45k side by side with LAMMPS (minutes; see docs/performance.md).
 bench: build
+	@bash scripts/install-deps.sh bench
 	bash bench/run_bed45k.sh $(BUILD)
 
 format:

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages that ripples needs to build, test, benchmark and plot.
+# Installs the Debian 12 packages that ripples needs to build, test and plot; with the argument
+# "bench", also LAMMPS for the side-by-side benchmark.
 # Idempotent: packages already present are not touched, and apt-get runs only if one is missing.
 set -euo pipefail
 packages=(
@@ -7,8 +8,8 @@ packages=(
   libtomlplusplus-dev libcli11-dev libfmt-dev libhdf5-dev hdf5-tools libfftw3-dev
   libopenmpi-dev openmpi-bin libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
-  lammps
 )
+if [ "${1:-}" = bench ]; then packages+=(lammps); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
