@@ -31,7 +31,7 @@ endif()
 if(RIPPLES_MPI)
   list(APPEND ENGINE_DEPS MPI::MPI_CXX)
 endif()
-ripples_component(ripples_engine DIRS neighbor dem analysis setup sim DEPS ${ENGINE_DEPS})
+ripples_component(ripples_engine DIRS neighbor dem fluid analysis setup sim DEPS ${ENGINE_DEPS})
 
 add_executable(ripples app/main.cpp)
 target_link_libraries(ripples PRIVATE ripples_engine CLI11::CLI11)

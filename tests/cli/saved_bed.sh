@@ -5,7 +5,7 @@ ripples=$1 data=$2
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 "$ripples" bed "$data/cli/small_bed.toml" -o "$work/bed.h5" > "$work/log" 2>&1 || { cat "$work/log"; exit 1; }
 # The same box, the bed read from the file.
-printf '[domain]\nlx = 30\nheight = 60\n[bed]\nsource = "file"\nfile = "bed.h5"\n[time]\nduration = 0.5\n[output]\nsnapshot_interval = 0.25\nprogress_interval = 0\n' > "$work/from_file.toml"
+printf '[domain]\nlx = 30\nheight = 60\n[bed]\nsource = "file"\nfile = "bed.h5"\n[time]\nduration = 0.5\n[wind]\nenabled = false\n[output]\nsnapshot_interval = 0.25\nprogress_interval = 0\n' > "$work/from_file.toml"
 (cd "$work" && "$ripples" run from_file.toml --output out > log2 2>&1) || { cat "$work/log2"; exit 1; }
 /usr/bin/python3 - "$work/bed.h5" "$work/out/run.h5" <<'PY'
 import sys, h5py, numpy as np

@@ -3,9 +3,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iomanip>
 #include <map>
 #include <sstream>
 #include <string>
@@ -48,12 +50,35 @@ const std::vector<std::string> kAllKeys = {"domain.lx",
                                            "bed.seed",
                                            "bed.csv",
                                            "bed.include_floor",
+                                           "wind.enabled",
+                                           "wind.preset",
+                                           "wind.density_ratio",
+                                           "wind.reynolds",
+                                           "wind.u_star",
+                                           "wind.shields",
+                                           "wind.u_star_over_threshold",
+                                           "wind.u_threshold",
+                                           "wind.ramp_time",
+                                           "wind.solve_every",
+                                           "wind.averaging_time",
+                                           "wind.column_depth",
+                                           "wind.dz",
+                                           "wind.z_uniform",
+                                           "wind.stretch",
+                                           "wind.kappa",
+                                           "wind.mixing_length_rc",
+                                           "wind.mixing_length_seed",
+                                           "wind.bed_following",
+                                           "wind.bed_dx",
+                                           "wind.bed_volume_fraction",
                                            "output.dir",
                                            "output.timeseries_interval",
                                            "output.snapshot_interval",
                                            "output.progress_interval",
                                            "output.track",
-                                           "output.track_interval"};
+                                           "output.track_interval",
+                                           "output.profile_interval",
+                                           "output.average_start"};
 const std::vector<std::string> kGrainKeys = {"diameter", "x", "z", "vx", "vz", "omega", "fixed"};
 
 Config parse(const std::string& text) {
@@ -135,12 +160,35 @@ void expect_same(const Config& a, const Config& b) {
     expect_same(a.bed.grains[i], b.bed.grains[i]);
   EXPECT_EQ(a.bed.csv, b.bed.csv);
   EXPECT_EQ(a.bed.include_floor, b.bed.include_floor);
+  EXPECT_EQ(a.wind.enabled, b.wind.enabled);
+  EXPECT_EQ(a.wind.preset, b.wind.preset);
+  EXPECT_EQ(a.wind.density_ratio, b.wind.density_ratio);
+  EXPECT_EQ(a.wind.reynolds, b.wind.reynolds);
+  EXPECT_EQ(a.wind.u_star, b.wind.u_star);
+  EXPECT_EQ(a.wind.shields, b.wind.shields);
+  EXPECT_EQ(a.wind.u_star_over_threshold, b.wind.u_star_over_threshold);
+  EXPECT_EQ(a.wind.u_threshold, b.wind.u_threshold);
+  EXPECT_EQ(a.wind.ramp_time, b.wind.ramp_time);
+  EXPECT_EQ(a.wind.solve_every, b.wind.solve_every);
+  EXPECT_EQ(a.wind.averaging_time, b.wind.averaging_time);
+  EXPECT_EQ(a.wind.dz, b.wind.dz);
+  EXPECT_EQ(a.wind.z_uniform, b.wind.z_uniform);
+  EXPECT_EQ(a.wind.column_depth, b.wind.column_depth);
+  EXPECT_EQ(a.wind.stretch, b.wind.stretch);
+  EXPECT_EQ(a.wind.kappa, b.wind.kappa);
+  EXPECT_EQ(a.wind.mixing_length_rc, b.wind.mixing_length_rc);
+  EXPECT_EQ(a.wind.mixing_length_seed, b.wind.mixing_length_seed);
+  EXPECT_EQ(a.wind.bed_following, b.wind.bed_following);
+  EXPECT_EQ(a.wind.bed_dx, b.wind.bed_dx);
+  EXPECT_EQ(a.wind.bed_volume_fraction, b.wind.bed_volume_fraction);
   EXPECT_EQ(a.output.dir, b.output.dir);
   EXPECT_EQ(a.output.timeseries_interval, b.output.timeseries_interval);
   EXPECT_EQ(a.output.snapshot_interval, b.output.snapshot_interval);
   EXPECT_EQ(a.output.progress_interval, b.output.progress_interval);
   EXPECT_EQ(a.output.track, b.output.track);
   EXPECT_EQ(a.output.track_interval, b.output.track_interval);
+  EXPECT_EQ(a.output.profile_interval, b.output.profile_interval);
+  EXPECT_EQ(a.output.average_start, b.output.average_start);
 }
 
 // "section.key" -> value text of the key lines of a to_toml output, outside [[bed.grain]].
@@ -187,6 +235,32 @@ Config every_key_changed() {
   c.output.progress_interval = 0;
   c.output.track = {3, 1, 2};
   c.output.track_interval = 0.02;
+  c.output.profile_interval = 0.25;
+  c.output.average_start = 30;
+  // The wind is off, so that all three forcings (and u_threshold) may differ from their defaults
+  // at once; a preset fixes density_ratio and reynolds to its own values.
+  const WindConfig earth = parse("[wind]\npreset = \"earth\"\n").wind;
+  c.wind.enabled = false;
+  c.wind.preset = WindPreset::earth;
+  c.wind.density_ratio = earth.density_ratio;
+  c.wind.reynolds = earth.reynolds;
+  c.wind.u_star = 4.5;
+  c.wind.shields = 0.1 + 0.2;
+  c.wind.u_star_over_threshold = 2.0 / 3;
+  c.wind.u_threshold = 1.7;
+  c.wind.ramp_time = 12.5;
+  c.wind.solve_every = 7;
+  c.wind.averaging_time = 0.5;
+  c.wind.dz = 0.05;
+  c.wind.z_uniform = 40;
+  c.wind.column_depth = 2.5;
+  c.wind.stretch = 1.05;
+  c.wind.kappa = 0.41;
+  c.wind.mixing_length_rc = 7.5;
+  c.wind.mixing_length_seed = 1e-8;
+  c.wind.bed_following = false;
+  c.wind.bed_dx = 1.5;
+  c.wind.bed_volume_fraction = 0.58;
   return c;
 }
 
@@ -233,6 +307,175 @@ TEST(ConfigDefaults, RelativeBedFileIsResolvedAgainstBaseDir) {
                                 "case.toml", "/some/where");
   EXPECT_EQ(c.bed.file, "/some/where/bed.h5");
   EXPECT_EQ(parse("[bed]\nfile = \"/abs/bed.h5\"\n").bed.file, "/abs/bed.h5");
+}
+
+// ---- The wind ---------------------------------------------------------------------------------
+
+// Table S1 of Duran, Claudin & Andreotti (PNAS 2014), the middle of its ranges (Earth d 165-185
+// um; Mars d 100-200 um, rho_f 1.5e-2 to 2.2e-2 kg/m^3), in SI units. The control parameters are
+// computed here independently of physics/presets.hpp.
+struct TableS1 {
+  double g, rho_f, nu, d, rho_p;
+  double s() const { return rho_p / rho_f; }
+  double R() const { return d / nu * std::sqrt((s() - 1) * g * d); }
+};
+constexpr TableS1 kEarthS1{9.8, 1.2, 1.5e-5, 175e-6, 2650};
+constexpr TableS1 kMarsS1{3.7, 1.85e-2, 6.3e-4, 150e-6, 3000};
+
+// A number written with all the digits of the double.
+std::string digits(double x) {
+  std::ostringstream text;
+  text << std::setprecision(17) << x;
+  return text.str();
+}
+
+TEST(ConfigWind, DefaultForcingIsUStar6) {
+  for (const std::string& text : {std::string(""), std::string("[wind]\nramp_time = 5\n")}) {
+    const Config c = parse(text);
+    EXPECT_EQ(c.wind.u_star, 6) << text;
+    EXPECT_EQ(c.wind.shields, 0) << text;
+    EXPECT_EQ(c.wind.u_star_over_threshold, 0) << text;
+  }
+}
+
+TEST(ConfigWind, UStarDefaultIsDroppedWhenShieldsIsGiven) {
+  const Config c = parse("[wind]\nshields = 0.08\n");
+  EXPECT_EQ(c.wind.u_star, 0);
+  EXPECT_EQ(c.wind.shields, 0.08);
+  EXPECT_NO_THROW(validate(c));
+  expect_same(parse(to_toml(c)), c);
+}
+
+TEST(ConfigWind, UStarDefaultIsDroppedWhenUStarOverThresholdIsGiven) {
+  const Config c = parse("[wind]\nu_star_over_threshold = 2.5\nu_threshold = 1.2\n");
+  EXPECT_EQ(c.wind.u_star, 0);
+  EXPECT_EQ(c.wind.u_star_over_threshold, 2.5);
+  EXPECT_EQ(c.wind.u_threshold, 1.2);
+  EXPECT_NO_THROW(validate(c));
+  expect_same(parse(to_toml(c)), c);
+}
+
+TEST(ConfigWind, ExplicitUStarAndShieldsIsAnErrorNamingBoth) {
+  const std::string message = error_of([] { parse("[wind]\nu_star = 3\nshields = 0.1\n"); });
+  expect_contains(message, {"case.toml: ", "exactly one of", "wind.u_star", "wind.shields",
+                            "u_star = 3", "shields = 0.1"});
+}
+
+TEST(ConfigWind, ShieldsAndUStarOverThresholdIsAnErrorNamingBoth) {
+  // Neither is u_star, so u_star's default is dropped and the two given ones clash.
+  const std::string message = error_of([] {
+    parse("[wind]\nshields = 0.1\nu_star_over_threshold = 2\nu_threshold = 1\n");
+  });
+  expect_contains(message, {"exactly one of", "wind.shields", "wind.u_star_over_threshold",
+                            "u_star = 0", "shields = 0.1", "u_star_over_threshold = 2"});
+}
+
+TEST(ConfigWind, NoForcingIsAnError) {
+  expect_contains(error_of([] { parse("[wind]\nu_star = 0\n"); }),
+                  {"exactly one of", "wind.u_star", "u_star = 0"});
+}
+
+TEST(ConfigWind, UStarOverThresholdNeedsUThreshold) {
+  expect_contains(error_of([] { parse("[wind]\nu_star_over_threshold = 1.5\n"); }),
+                  {"case.toml: ", "wind.u_star_over_threshold = 1.5 needs wind.u_threshold > 0",
+                   "(got 0)"});
+}
+
+TEST(ConfigWind, DisabledWindAcceptsAnyForcing) {
+  const Config all = parse(
+      "[wind]\nenabled = false\nu_star = 3\nshields = 0.1\nu_star_over_threshold = 2\n");
+  EXPECT_FALSE(all.wind.enabled);
+  EXPECT_EQ(all.wind.u_star, 3);
+  EXPECT_EQ(all.wind.shields, 0.1);
+  EXPECT_EQ(all.wind.u_star_over_threshold, 2);
+  EXPECT_NO_THROW(parse("[wind]\nenabled = false\nu_star = 0\n"));
+  EXPECT_NO_THROW(parse("[wind]\nenabled = false\nu_star_over_threshold = 2\n"));
+  Config built;
+  built.wind.enabled = false;
+  built.wind.shields = 0.2;  // u_star keeps its 6
+  EXPECT_NO_THROW(validate(built));
+  built.wind.enabled = true;
+  expect_contains(error_of([&] { validate(built); }), {"exactly one of"});
+}
+
+TEST(ConfigWind, TableS1GivesThePaperControlParameters) {
+  // The independent computation itself: MODEL.md quotes s ~ 2200 and R ~ 22 for Earth.
+  EXPECT_NEAR(kEarthS1.s(), 2208.33, 0.01);
+  EXPECT_NEAR(kEarthS1.R(), 22.70, 0.01);
+  EXPECT_NEAR(kMarsS1.s(), 162162.16, 0.01);
+  EXPECT_NEAR(kMarsS1.R(), 2.259, 0.001);
+}
+
+TEST(ConfigWind, EarthPresetSetsDensityRatioAndReynolds) {
+  const Config c = parse("[wind]\npreset = \"earth\"\n");
+  EXPECT_EQ(c.wind.preset, WindPreset::earth);
+  EXPECT_NEAR(c.wind.density_ratio, kEarthS1.s(), 1e-12 * kEarthS1.s());
+  EXPECT_NEAR(c.wind.reynolds, kEarthS1.R(), 1e-12 * kEarthS1.R());
+  EXPECT_EQ(c.wind.u_star, 6);  // the forcing is not part of the preset
+}
+
+TEST(ConfigWind, MarsPresetSetsDensityRatioAndReynolds) {
+  const Config c = parse("[wind]\npreset = \"mars\"\n");
+  EXPECT_EQ(c.wind.preset, WindPreset::mars);
+  EXPECT_NEAR(c.wind.density_ratio, kMarsS1.s(), 1e-12 * kMarsS1.s());
+  EXPECT_NEAR(c.wind.reynolds, kMarsS1.R(), 1e-12 * kMarsS1.R());
+}
+
+TEST(ConfigWind, NoPresetKeepsTheGivenValues) {
+  const Config c = parse("[wind]\npreset = \"none\"\ndensity_ratio = 1000\nreynolds = 11\n");
+  EXPECT_EQ(c.wind.density_ratio, 1000);
+  EXPECT_EQ(c.wind.reynolds, 11);
+}
+
+TEST(ConfigWind, ExplicitValueThatContradictsThePresetIsAnError) {
+  expect_contains(
+      error_of([] { parse("[wind]\npreset = \"earth\"\ndensity_ratio = 2208\n"); }),
+      {"case.toml: ", "wind.density_ratio = 2208 contradicts wind.preset = \"earth\"", "2208.33"});
+  expect_contains(error_of([] { parse("[wind]\npreset = \"mars\"\nreynolds = 22\n"); }),
+                  {"case.toml: ", "wind.reynolds = 22 contradicts wind.preset = \"mars\"", "2.25"});
+  // The default density_ratio, written out, is no exception.
+  expect_contains(
+      error_of([] { parse("[wind]\npreset = \"earth\"\ndensity_ratio = 500\n"); }),
+      {"wind.density_ratio = 500 contradicts"});
+}
+
+TEST(ConfigWind, ExplicitValueEqualToThePresetIsAccepted) {
+  const Config c = parse("[wind]\npreset = \"earth\"\ndensity_ratio = " + digits(kEarthS1.s()) +
+                         "\nreynolds = " + digits(kEarthS1.R()) + "\n");
+  const Config preset = parse("[wind]\npreset = \"earth\"\n");
+  EXPECT_EQ(c.wind.density_ratio, preset.wind.density_ratio);
+  EXPECT_EQ(c.wind.reynolds, preset.wind.reynolds);
+  EXPECT_NO_THROW(parse("[wind]\npreset = \"mars\"\nreynolds = " + digits(kMarsS1.R()) + "\n"));
+}
+
+// Known bugs of config.cpp, reported, not yet fixed there: enable these once they are.
+// derive_wind_defaults compares with `fabs(value - preset) > tol`, which is false for NaN, so an
+// explicit nan is silently replaced by the preset's value.
+TEST(ConfigWind, NanThatContradictsThePresetIsAnError) {
+  expect_contains(error_of([] { parse("[wind]\npreset = \"earth\"\ndensity_ratio = nan\n"); }),
+                  {"wind.density_ratio"});
+  expect_contains(error_of([] { parse("[wind]\npreset = \"mars\"\nreynolds = nan\n"); }),
+                  {"wind.reynolds"});
+}
+
+// validate does not check a built Config against its preset, so it accepts one whose to_toml
+// parse_config then rejects.
+TEST(ConfigWind, ValidateChecksThePresetOfABuiltConfig) {
+  Config c;
+  c.wind.preset = WindPreset::earth;  // density_ratio and reynolds keep 500 and 22
+  expect_contains(error_of([&] { validate(c); }),
+                  {"wind.density_ratio = 500 contradicts wind.preset = \"earth\""});
+  c.wind = parse("[wind]\npreset = \"earth\"\n").wind;
+  EXPECT_NO_THROW(validate(c));
+}
+
+TEST(ConfigWind, PresetConfigRoundTrips) {
+  for (const std::string preset : {"earth", "mars"}) {
+    const Config c = parse("[wind]\npreset = \"" + preset + "\"\nshields = 0.05\n");
+    const std::string text = to_toml(c);
+    EXPECT_NE(text.find("preset = \"" + preset + "\"\n"), std::string::npos) << text;
+    expect_same(parse(text), c);
+  }
 }
 
 // ---- to_toml ----------------------------------------------------------------------------------
@@ -424,11 +667,16 @@ INSTANTIATE_TEST_SUITE_P(
                 "[output]\ndirectory = \"o\"\n",
                 {"unknown key 'output.directory'", "allowed in [output]: dir,"}},
         BadCase{"SubTable", "[domain.extra]\na = 1\n", {"unknown key 'domain.extra'"}},
-        BadCase{"Table",
+        BadCase{"Wind",
                 "[wind]\nu = 1\n",
-                {"unknown table [wind]",
+                {"unknown key 'wind.u'",
+                 "allowed in [wind]: enabled, preset, density_ratio, reynolds, u_star, shields, "
+                 "u_star_over_threshold, u_threshold,"}},
+        BadCase{"Table",
+                "[fluid]\nu = 1\n",
+                {"unknown table [fluid]",
                  "allowed at the top level: domain, grain_size, contact, "
-                 "time, neighbor, bed, output"}},
+                 "time, neighbor, bed, wind, output"}},
         BadCase{"TopLevelKey", "lx = 3\n", {"unknown key 'lx'", "at the top level"}}),
     case_name);
 
@@ -468,7 +716,19 @@ INSTANTIATE_TEST_SUITE_P(
                 {"bed.grain: expected [[bed.grain]] tables, got an integer", "(3)"}},
         BadCase{"StringInGrain",
                 "[[bed.grain]]\ndiameter = \"1\"\n",
-                {"bed.grain[0].diameter: expected a number, got a string", "\"1\""}}),
+                {"bed.grain[0].diameter: expected a number, got a string", "\"1\""}},
+        BadCase{"StringForWindNumber",
+                "[wind]\nu_star = \"fast\"\n",
+                {"wind.u_star: expected a number, got a string", "\"fast\""}},
+        BadCase{"NumberForWindBool",
+                "[wind]\nenabled = 0\n",
+                {"wind.enabled: expected true or false, got an integer", "(0)"}},
+        BadCase{"FloatForSolveEvery",
+                "[wind]\nsolve_every = 2.5\n",
+                {"wind.solve_every: expected an integer, got a floating-point number", "2.5"}},
+        BadCase{"BoolForPreset",
+                "[wind]\npreset = true\n",
+                {"wind.preset: expected a string, got a boolean", "(true)"}}),
     case_name);
 
 INSTANTIATE_TEST_SUITE_P(
@@ -530,7 +790,47 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"TrackId", "[output]\ntrack = [-1]\n", {"output.track[0] = -1: must be >= 0"}},
         BadCase{"GrainDiameter",
                 "[bed]\nsource = \"grains\"\n[[bed.grain]]\ndiameter = 0\nx = 1\nz = 1\n",
-                {"bed.grain[0].diameter = 0: must be > 0"}}),
+                {"bed.grain[0].diameter = 0: must be > 0"}},
+        BadCase{"DensityRatioOne",
+                "[wind]\ndensity_ratio = 1\n",
+                {"wind.density_ratio = 1: must be > 1"}},
+        BadCase{"DensityRatioBelowOne",
+                "[wind]\ndensity_ratio = 0.5\n",
+                {"wind.density_ratio = 0.5: must be > 1"}},
+        BadCase{"Reynolds", "[wind]\nreynolds = 0\n", {"wind.reynolds = 0: must be > 0"}},
+        BadCase{"UStar", "[wind]\nu_star = -2\n", {"wind.u_star = -2: must be >= 0"}},
+        BadCase{"Shields",
+                "[wind]\nshields = -0.1\n",
+                {"wind.shields = -0.1: must be >= 0"}},
+        BadCase{"UThreshold",
+                "[wind]\nu_threshold = -1\n",
+                {"wind.u_threshold = -1: must be >= 0"}},
+        BadCase{"SolveEveryZero",
+                "[wind]\nsolve_every = 0\n",
+                {"wind.solve_every = 0: must be >= 1"}},
+        BadCase{"SolveEveryNegative",
+                "[wind]\nsolve_every = -3\n",
+                {"wind.solve_every = -3: must be >= 0"}},
+        BadCase{"AveragingTime",
+                "[wind]\naveraging_time = 0\n",
+                {"wind.averaging_time = 0: must be > 0"}},
+        BadCase{"GridSpacing", "[wind]\ndz = 0\n", {"wind.dz = 0: must be > 0"}},
+        BadCase{"StretchBelowOne",
+                "[wind]\nstretch = 0.99\n",
+                {"wind.stretch = 0.99: must be >= 1"}},
+        BadCase{"MixingLengthSeed",
+                "[wind]\nmixing_length_seed = 0\n",
+                {"wind.mixing_length_seed = 0: must be > 0"}},
+        BadCase{"BedDx", "[wind]\nbed_dx = -2\n", {"wind.bed_dx = -2: must be > 0"}},
+        BadCase{"WindNotFinite",
+                "[wind]\nkappa = inf\n",
+                {"wind.kappa = inf: must be a finite number"}},
+        BadCase{"ProfileInterval",
+                "[output]\nprofile_interval = -1\n",
+                {"output.profile_interval = -1: must be >= 0"}},
+        BadCase{"AverageStart",
+                "[output]\naverage_start = -0.5\n",
+                {"output.average_start = -0.5: must be >= 0"}}),
     case_name);
 
 INSTANTIATE_TEST_SUITE_P(
@@ -547,7 +847,10 @@ INSTANTIATE_TEST_SUITE_P(
                 {"bed.source = \"poured\": must be one of \"pour\", \"file\", \"grains\""}},
         BadCase{"Shape",
                 "[bed]\nshape = \"Sine\"\n",
-                {"bed.shape = \"Sine\": must be one of \"flat\", \"sine\""}}),
+                {"bed.shape = \"Sine\": must be one of \"flat\", \"sine\""}},
+        BadCase{"Preset",
+                "[wind]\npreset = \"venus\"\n",
+                {"wind.preset = \"venus\": must be one of \"none\", \"earth\", \"mars\""}}),
     case_name);
 
 const std::string kGrains = "[bed]\nsource = \"grains\"\n";
@@ -657,6 +960,13 @@ TEST(ConfigValidate, ChecksTheBoundsOfABuiltConfig) {
   c.bed.seed = 1ull << 63;
   expect_contains(error_of([&] { validate(c); }),
                   {"bed.seed = 9223372036854775808: must be <= 9223372036854775807"});
+  c = Config{};
+  c.wind.stretch = 0.5;
+  expect_contains(error_of([&] { validate(c); }), {"wind.stretch = 0.5: must be >= 1"});
+  c = Config{};
+  c.wind.preset = WindPreset{7};
+  expect_contains(error_of([&] { validate(c); }),
+                  {"wind.preset = \"(invalid)\": must be one of \"none\", \"earth\", \"mars\""});
 }
 
 // ---- Files ----------------------------------------------------------------------------------

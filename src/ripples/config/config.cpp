@@ -8,6 +8,8 @@
 // a CSV column with no other change.
 #include "ripples/config/config.hpp"
 
+#include "ripples/physics/presets.hpp"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <toml++/toml.h>
@@ -81,6 +83,7 @@ struct Bound {
 constexpr Bound any{};
 constexpr Bound positive{Bound::above, 0};
 constexpr Bound non_negative{Bound::at_least, 0};
+constexpr Bound above_one{Bound::above, 1};
 constexpr Bound at_least(double v) {
   return {Bound::at_least, v};
 }
@@ -106,6 +109,8 @@ constexpr std::array<Choice<BedSource>, 3> kSources{
     {{"pour", BedSource::pour}, {"file", BedSource::file}, {"grains", BedSource::grains}}};
 constexpr std::array<Choice<BedShape>, 2> kShapes{
     {{"flat", BedShape::flat}, {"sine", BedShape::sine}}};
+constexpr std::array<Choice<WindPreset>, 3> kPresets{
+    {{"none", WindPreset::none}, {"earth", WindPreset::earth}, {"mars", WindPreset::mars}}};
 
 template <class U, std::size_t N>
 std::string choice_list(const std::array<Choice<U>, N>& choices) {
@@ -207,6 +212,37 @@ void fields(V& v, S& s) {
           {any, "-", "explicit scenarios: add the rough floor layer too"});
 }
 
+template <class V, Is<WindConfig> S>
+void fields(V& v, S& s) {
+  v.field("enabled", s.enabled, {any, "-", "blow the wind (false: grains only)"});
+  v.choice("preset", s.preset, kPresets,
+           {any, "-", "\"earth\" or \"mars\" (paper Table S1) sets density_ratio and reynolds"});
+  v.field("density_ratio", s.density_ratio, {above_one, "-", "s = rho_p / rho_f"});
+  v.field("reynolds", s.reynolds, {positive, "-", "grain Reynolds number R = (d/nu) sqrt((s-1) g d)"});
+  v.field("u_star", s.u_star, {non_negative, "sqrt(g d)", "shear velocity (one of u_star, shields, u_star_over_threshold)"});
+  v.field("shields", s.shields, {non_negative, "-", "Shields number rho_f u_*^2 / ((rho_p - rho_f) g d)"});
+  v.field("u_star_over_threshold", s.u_star_over_threshold,
+          {non_negative, "-", "u_* / u_th, with u_threshold"});
+  v.field("u_threshold", s.u_threshold, {non_negative, "sqrt(g d)", "threshold shear velocity u_th"});
+  v.field("ramp_time", s.ramp_time, {non_negative, "sqrt(d/g)", "u_* ramps up linearly over this time; 0: at once"});
+  v.field("solve_every", s.solve_every, {at_least(1), "-", "DEM steps between fluid solves (n_f)"});
+  v.field("averaging_time", s.averaging_time,
+          {positive, "sqrt(d/g)", "averaging time of the grain-borne stress and the bed elevation"});
+  v.field("column_depth", s.column_depth,
+          {non_negative, "d", "bottom of the fluid column (u = 0) below the initial bed surface"});
+  v.field("dz", s.dz, {positive, "d", "fluid grid spacing near the bed"});
+  v.field("z_uniform", s.z_uniform, {positive, "d", "uniform grid up to this height, stretched above"});
+  v.field("stretch", s.stretch, {at_least(1), "-", "growth of the grid spacing per node above z_uniform"});
+  v.field("kappa", s.kappa, {positive, "-", "von Karman constant"});
+  v.field("mixing_length_rc", s.mixing_length_rc, {positive, "-", "mixing-length damping Reynolds number R_c"});
+  v.field("mixing_length_seed", s.mixing_length_seed, {positive, "d", "mixing length at the bottom of the column"});
+  v.field("bed_following", s.bed_following,
+          {any, "-", "fluid velocity taken at z - Z(x) (false: at z, for single-grain scenarios)"});
+  v.field("bed_dx", s.bed_dx, {positive, "d", "column width of the bed elevation Z(x)"});
+  v.field("bed_volume_fraction", s.bed_volume_fraction,
+          {non_negative, "-", "phi_b for Z(x); 0: measured on the initial bed"});
+}
+
 template <class V, Is<OutputConfig> S>
 void fields(V& v, S& s) {
   v.field("dir", s.dir, {any, "path", "output folder"});
@@ -219,6 +255,10 @@ void fields(V& v, S& s) {
   v.field("track", s.track, {any, "-", "ids of the grains whose trajectories are recorded"});
   v.field("track_interval", s.track_interval,
           {non_negative, "sqrt(d/g)", "between trajectory samples"});
+  v.field("profile_interval", s.profile_interval,
+          {non_negative, "sqrt(d/g)", "between profiles (wind, stresses, volume fraction) and Z(x); 0 disables"});
+  v.field("average_start", s.average_start,
+          {non_negative, "sqrt(d/g)", "time-averaged profiles from this time on"});
 }
 
 template <class V, Is<Config> S>
@@ -229,6 +269,7 @@ void fields(V& v, S& s) {
   v.section("time", s.time);
   v.section("neighbor", s.neighbor);
   v.section("bed", s.bed);
+  v.section("wind", s.wind);
   v.section("output", s.output);
 }
 
@@ -417,6 +458,45 @@ void derive_tangential_defaults(const toml::table& root, ContactConfig& c) {
   const toml::table* contact = root["contact"].as_table();
   if (!contact || !contact->contains("kt")) c.kt = c.kn * 2 / 7;
   if (!contact || !contact->contains("gamma_t")) c.gamma_t = c.gamma_n / 2;
+}
+
+// The physical setting of a preset; nullptr for "none".
+const PhysicalSetting* preset_setting(WindPreset preset) {
+  switch (preset) {
+    case WindPreset::earth:
+      return &kEarth;
+    case WindPreset::mars:
+      return &kMars;
+    case WindPreset::none:
+      break;
+  }
+  return nullptr;
+}
+
+// Whether `value` is the preset's value (false for NaN).
+bool matches_preset(real value, real preset_value) {
+  return std::fabs(value - preset_value) <= 1e-9 * preset_value;
+}
+
+// u_star's default applies only when no other forcing is given; a preset sets s and R, and an
+// explicit value that disagrees with it is a contradiction.
+void derive_wind_defaults(const toml::table& root, const std::string& origin, WindConfig& w) {
+  const toml::table* wind = root["wind"].as_table();
+  const bool has = wind != nullptr;
+  if (has && !wind->contains("u_star") &&
+      (wind->contains("shields") || wind->contains("u_star_over_threshold")))
+    w.u_star = 0;
+  const PhysicalSetting* setting = preset_setting(w.preset);
+  if (!setting) return;
+  const PhysicalSetting& ps = *setting;
+  auto take = [&](const char* key, real& value, real preset_value) {
+    if (has && wind->contains(key) && !matches_preset(value, preset_value))
+      fail("{}: wind.{} = {} contradicts wind.preset = \"{}\", which sets it to {}; remove one of them",
+           origin, key, value, ps.name, preset_value);
+    value = preset_value;
+  };
+  take("density_ratio", w.density_ratio, ps.density_ratio());
+  take("reynolds", w.reynolds, ps.reynolds());
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -782,6 +862,31 @@ void check_grain_overlaps(const std::vector<ExplicitGrain>& grains, real lx) {
   }
 }
 
+void check_wind(const WindConfig& w) {
+  if (!w.enabled) return;
+  const int given = (w.u_star > 0) + (w.shields > 0) + (w.u_star_over_threshold > 0);
+  if (given != 1)
+    fail("wind: give exactly one of wind.u_star, wind.shields, wind.u_star_over_threshold "
+         "(got u_star = {}, shields = {}, u_star_over_threshold = {})",
+         w.u_star, w.shields, w.u_star_over_threshold);
+  if (w.u_star_over_threshold > 0 && w.u_threshold <= 0)
+    fail("wind.u_star_over_threshold = {} needs wind.u_threshold > 0, the threshold shear velocity "
+         "in sqrt(g d) (got {})", w.u_star_over_threshold, w.u_threshold);
+}
+
+// A Config built in code must agree with its preset too (parse_config sets the preset's values).
+void check_preset(const WindConfig& w) {
+  const PhysicalSetting* ps = preset_setting(w.preset);
+  if (!ps) return;
+  auto check = [&](const char* key, real value, real preset_value) {
+    if (!matches_preset(value, preset_value))
+      fail("wind.{} = {} contradicts wind.preset = \"{}\", which sets it to {}; remove one of them",
+           key, value, ps->name, preset_value);
+  };
+  check("density_ratio", w.density_ratio, ps->density_ratio());
+  check("reynolds", w.reynolds, ps->reynolds());
+}
+
 void check_track(const OutputConfig& output) {
   std::unordered_map<std::uint64_t, std::size_t> first;
   for (std::size_t i = 0; i < output.track.size(); ++i) {
@@ -882,6 +987,7 @@ Config parse_config(const std::string& toml_text, const std::string& origin,
   fields(reader, cfg);
   reader.finish();
   derive_tangential_defaults(root, cfg.contact);
+  derive_wind_defaults(root, origin, cfg.wind);
   if (!cfg.bed.file.empty()) cfg.bed.file = resolve(cfg.bed.file, base_dir);
   load_csv_grains(cfg.bed, origin, base_dir);
   try {
@@ -907,6 +1013,8 @@ void validate(const Config& cfg) {
   check_poured_bed_fits(cfg);
   check_grains_inside(cfg);
   check_grain_overlaps(cfg.bed.grains, cfg.domain.lx);
+  check_preset(cfg.wind);
+  check_wind(cfg.wind);
   check_track(cfg.output);
 }
 

@@ -20,6 +20,7 @@ struct ConfigError : std::runtime_error {
 enum class FloorKind { rough, flat };
 enum class BedSource { pour, file, grains };  // pour a new bed, load a saved one, list grains
 enum class BedShape { flat, sine };
+enum class WindPreset { none, earth, mars };
 
 struct DomainConfig {
   real lx = 150;        // [d] periodic length along x (wind direction)
@@ -72,6 +73,36 @@ struct BedConfig {
   bool include_floor = false;  // explicit scenarios: add the rough floor layer too
 };
 
+// The wind (MODEL.md "Fluid"): control parameters and the numerics of the fluid column.
+struct WindConfig {
+  bool enabled = true;
+  WindPreset preset = WindPreset::none;  // earth / mars: density_ratio and reynolds from Table S1
+  real density_ratio = 500;  // s = rho_p / rho_f
+  real reynolds = 22;        // R = (d/nu) sqrt((s-1) g d)
+  // The forcing: exactly one of these is > 0. u_star defaults to 6 only when neither shields
+  // nor u_star_over_threshold is given.
+  real u_star = 6;                 // [sqrt(g d)]
+  real shields = 0;                // theta = rho_f u_*^2 / ((rho_p - rho_f) g d)
+  real u_star_over_threshold = 0;  // u_* / u_th, with u_threshold
+  real u_threshold = 0;            // [sqrt(g d)] u_th for u_star_over_threshold
+  real ramp_time = 0;              // [sqrt(d/g)] u_* grows linearly from 0 over this time
+  // Coupling.
+  std::uint64_t solve_every = 10;  // n_f: DEM steps between fluid solves
+  real averaging_time = 1;         // [sqrt(d/g)] T_avg of tau_p and Z(x)
+  // Fluid column.
+  real column_depth = 3;  // [d] its bottom (u = 0) lies this far below the initial bed surface
+  real dz = 0.1;         // [d] grid spacing near the bed
+  real z_uniform = 60;   // [d] uniform spacing up to here, then stretched
+  real stretch = 1.02;   // spacing growth per node above z_uniform
+  real kappa = 0.4;
+  real mixing_length_rc = 7;
+  real mixing_length_seed = 1e-6;  // [d]
+  // Bed elevation Z(x).
+  bool bed_following = true;       // fluid velocity at z - Z(x); false: at z (Z = 0)
+  real bed_dx = 2;                 // [d] column width
+  real bed_volume_fraction = 0;    // phi_b; 0: measured on the initial bed
+};
+
 struct OutputConfig {
   std::string dir = "out";          // output folder
   real timeseries_interval = 0.1;   // [sqrt(d/g)]
@@ -79,6 +110,8 @@ struct OutputConfig {
   real progress_interval = 5;       // [s of wall time] between progress lines, 0 disables
   std::vector<std::uint64_t> track;  // ids of grains whose trajectories are recorded
   real track_interval = 0.01;       // [sqrt(d/g)]
+  real profile_interval = 1;         // [sqrt(d/g)] fluid and grain profiles, Z(x, t); 0 disables
+  real average_start = 0;            // [sqrt(d/g)] time-averaged profiles from this time on
 };
 
 struct Config {
@@ -88,6 +121,7 @@ struct Config {
   TimeConfig time;
   NeighborConfig neighbor;
   BedConfig bed;
+  WindConfig wind;
   OutputConfig output;
 };
 

@@ -12,11 +12,12 @@ RIPPLES_HD inline real min_image(real dx, real lx) {
   return dx;
 }
 
-// Wraps x into [0, lx), assuming -lx <= x < 2 lx.
+// Wraps x into [0, lx), assuming -lx <= x < 2 lx. (x + lx can round to lx for a tiny negative x:
+// that is mapped to 0.)
 RIPPLES_HD inline real wrap(real x, real lx) {
-  if (x >= lx) return x - lx;
-  if (x < 0) return x + lx;
-  return x;
+  if (x >= lx) x -= lx;
+  else if (x < 0) x += lx;
+  return x < lx ? x : real(0);
 }
 
 }  // namespace ripples

@@ -65,9 +65,10 @@ ContactStats pair_block(std::size_t begin, std::size_t end, const Grains& g, con
   return st;
 }
 
+// Threads available to a new team here: 1 inside a parallel region (no nesting).
 int thread_count() {
 #ifdef _OPENMP
-  return omp_get_max_threads();
+  return omp_in_parallel() ? 1 : omp_get_max_threads();
 #else
   return 1;
 #endif
@@ -97,10 +98,14 @@ ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vecto
   {
 #ifdef _OPENMP
     const int t = omp_get_thread_num();
+    const int team = omp_get_num_threads();  // may be fewer than asked (OMP_DYNAMIC, limits)
 #else
-    const int t = 0;
+    const int t = 0, team = 1;
 #endif
-    const std::size_t begin = n * static_cast<std::size_t>(t) / nt, end = n * (static_cast<std::size_t>(t) + 1) / nt;
+    // Partition and reduce over the team actually running, so no grain is left out and no
+    // buffer of an absent thread is summed.
+    const std::size_t begin = n * static_cast<std::size_t>(t) / team,
+                      end = n * (static_cast<std::size_t>(t) + 1) / team;
     real* bx = g.fx.data();
     real* bz = g.fz.data();
     real* bt = g.torque.data();
@@ -120,7 +125,7 @@ ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vecto
 #pragma omp barrier
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-      for (int u = 1; u < nt; ++u) {
+      for (int u = 1; u < team; ++u) {
         const std::size_t off = (static_cast<std::size_t>(u) - 1) * n + i;
         g.fx[i] += ws.fx[off];
         g.fz[i] += ws.fz[off];

@@ -6,6 +6,7 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <stdexcept>
 
 #include "ripples/io/atomic_file.hpp"
@@ -120,7 +121,22 @@ struct RunOutput::Impl {
   std::vector<std::uint64_t> track_ids;
   h5::Id track_time;
   std::array<h5::Id, kTrackFields.size()> track_fields;
+  struct Table {
+    h5::Id dataset;
+    std::size_t width;
+  };
+  std::map<std::string, Table> tables;  // the 2-D datasets of append_array_row
 };
+
+namespace {
+// Creates the groups on the path of a dataset name ("/a/b/c" creates /a and /a/b).
+void create_parents(const h5::File& f, const std::string& name) {
+  for (std::size_t pos = name.find('/', 1); pos != std::string::npos; pos = name.find('/', pos + 1)) {
+    const std::string group = name.substr(0, pos);
+    if (!h5::exists(f, group)) h5::create_group(f, group);
+  }
+}
+}  // namespace
 
 RunOutput::RunOutput(const std::string& path, const std::string& config_toml,
                      std::vector<std::string> series_names) {
@@ -223,6 +239,41 @@ void RunOutput::append_track_sample(real time, const Grains& g,
     h5::append_row(f, impl_->track_fields[k], std::string("/tracks/") + kTrackFields[k],
                    row.data());
   }
+}
+
+void RunOutput::write_array(const std::string& name, std::span<const real> values) {
+  create_parents(impl_->file, name);
+  h5::write_vector<real>(impl_->file, name, values);
+}
+
+void RunOutput::append_array_row(const std::string& name, std::span<const real> row) {
+  auto it = impl_->tables.find(name);
+  if (it == impl_->tables.end()) {
+    create_parents(impl_->file, name);
+    const hsize_t rows = std::clamp<hsize_t>(kTrackChunkValues / std::max<hsize_t>(row.size(), 1), 1, 1024);
+    h5::Id d = h5::create_dataset(impl_->file, name, H5T_NATIVE_DOUBLE, {0, row.size()}, rows);
+    it = impl_->tables.emplace(name, Impl::Table{std::move(d), row.size()}).first;
+  }
+  if (row.size() != it->second.width || row.empty())
+    throw std::invalid_argument(fmt::format("RunOutput::append_array_row: {} has rows of {} values, got {}",
+                                            name, it->second.width, row.size()));
+  h5::append_row(impl_->file, it->second.dataset, name, row.data());
+}
+
+void RunOutput::append_value(const std::string& name, real value) {
+  auto it = impl_->tables.find(name);
+  if (it == impl_->tables.end()) {
+    create_parents(impl_->file, name);
+    h5::Id d = h5::create_dataset(impl_->file, name, H5T_NATIVE_DOUBLE, {0}, kSeriesChunkRows);
+    it = impl_->tables.emplace(name, Impl::Table{std::move(d), 0}).first;
+  }
+  if (it->second.width != 0)
+    throw std::invalid_argument(fmt::format("RunOutput::append_value: {} is a 2-D dataset", name));
+  h5::append_row(impl_->file, it->second.dataset, name, &value);
+}
+
+void RunOutput::write_attribute(const std::string& name, real value) {
+  h5::write_attr(impl_->file, impl_->file, name.c_str(), static_cast<double>(value));
 }
 
 void RunOutput::flush() {

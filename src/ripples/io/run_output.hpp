@@ -52,6 +52,16 @@ class RunOutput {
   void set_tracks(std::span<const std::uint64_t> ids);
   // One sample of every tracked grain; index[k] is the current array index of the k-th id.
   void append_track_sample(real time, const Grains& g, std::span<const std::size_t> index);
+  // A fixed 1-D dataset (a grid, a time-averaged profile), written once; groups on its path are
+  // created as needed. Name it with its full path: "/profiles/z".
+  void write_array(const std::string& name, std::span<const real> values);
+  // Appends one row to the extendible 2-D dataset `name` (rows x width), created by the first
+  // call with the width of that row; later rows must have the same width.
+  void append_array_row(const std::string& name, std::span<const real> row);
+  // Appends one value to the extendible 1-D dataset `name`, created by the first call.
+  void append_value(const std::string& name, real value);
+  // A float64 attribute on the root group (a derived parameter, a unit conversion).
+  void write_attribute(const std::string& name, real value);
   void flush();  // H5Fflush: everything written so far is readable if the process dies
 
   const std::string& path() const;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <unordered_map>
 
+#include <fmt/format.h>
+
 #include "ripples/core/box.hpp"
 #include "ripples/dem/integrator.hpp"
 
@@ -15,6 +17,11 @@ real choose_time_step(const Config& cfg, const Grains& g) {
   if (g.size() > 0) rmin = *std::min_element(g.radius.begin(), g.radius.end());
   const real mmin = std::pow(2 * rmin, 3);
   const real tc = binary_contact_time(cfg.contact.kn, cfg.contact.gamma_n, mmin / 2);
+  if (!(tc > 0))
+    throw ConfigError(fmt::format(
+        "contact.gamma_n = {} overdamps the contact of the lightest grains (critical damping "
+        "2 sqrt(kn m_eff) = {:.4g}): there is no contact time to set dt from; lower gamma_n or give time.dt",
+        cfg.contact.gamma_n, 2 * std::sqrt(cfg.contact.kn * mmin / 2)));
   return tc / cfg.time.steps_per_contact;
 }
 
@@ -86,6 +93,12 @@ void Simulation::compute_forces(real spring_dt) {
   const ContactStats wall = compute_floor_contacts(g_, wall_history_, p_.contact, spring_dt);
   stats_.contacts += wall.contacts;
   stats_.max_overlap = std::max(stats_.max_overlap, wall.max_overlap);
+  if (wind_) wind_->apply_forces(g_);
+}
+
+void Simulation::enable_wind(const WindConfig& cfg, real phi_b, real bed_surface) {
+  wind_ = std::make_unique<Wind>(cfg, p_.lx, p_.height, phi_b, bed_surface, p_.dt, p_.gravity, g_);
+  compute_forces(0);
 }
 
 void Simulation::step() {
@@ -97,6 +110,7 @@ void Simulation::step() {
   kick(g_, half);
   time_ += p_.dt;
   ++steps_;
+  if (wind_) wind_->end_step(g_, time_);
 }
 
 Energy Simulation::energy() const {

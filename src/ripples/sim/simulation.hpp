@@ -2,17 +2,19 @@
 //
 // One step (velocity Verlet):
 //   kick(dt/2) -> drift(dt) -> [rebuild neighbour list if a grain moved > skin/2]
-//   -> reset_forces (gravity) -> pair contacts -> floor contacts -> kick(dt/2)
-// Later operations (fluid forces, diagnostics) slot in after the contacts.
+//   -> reset_forces (gravity) -> pair contacts -> floor contacts -> [fluid forces] -> kick(dt/2)
+//   -> [wind: every n_f steps, average tau_p and Z(x), solve the fluid column]
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "ripples/config/config.hpp"
 #include "ripples/core/contact_springs.hpp"
 #include "ripples/core/grains.hpp"
 #include "ripples/dem/contacts.hpp"
+#include "ripples/fluid/wind.hpp"
 #include "ripples/neighbor/neighbor_list.hpp"
 #include "ripples/physics/contact_law.hpp"
 
@@ -44,6 +46,11 @@ class Simulation {
   // The forces of the initial state are evaluated without advancing the springs.
   Simulation(Grains grains, const SimParams& params, const ContactSprings& springs = {});
 
+  // Switches the wind on (from the current time); phi_b is the bed volume fraction for Z(x),
+  // bed_surface the height of the bed surface (see Wind).
+  void enable_wind(const WindConfig& cfg, real phi_b, real bed_surface);
+  const Wind* wind() const { return wind_.get(); }
+
   void step();
   void run_steps(std::uint64_t n) {
     for (std::uint64_t k = 0; k < n; ++k) step();
@@ -72,6 +79,7 @@ class Simulation {
   NeighborList nl_;
   std::vector<real> history_;       // tangential springs of the pairs in nl_
   std::vector<real> wall_history_;  // tangential springs with the floor wall, one per grain
+  std::unique_ptr<Wind> wind_;     // null: no fluid
   ContactWorkspace workspace_;     // per-thread force buffers, reused every step
   ContactStats stats_;
   real time_ = 0;

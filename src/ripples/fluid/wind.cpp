@@ -1,0 +1,218 @@
+#include "ripples/fluid/wind.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ripples/physics/bed_elevation.hpp"
+#include "ripples/physics/coupled_column.hpp"
+
+namespace ripples {
+
+real WindParams::rho_f() const { return real(6 / M_PI) / density_ratio; }
+real WindParams::nu() const { return std::sqrt(density_ratio - 1) / reynolds; }
+real WindParams::shields() const { return u_star * u_star / (density_ratio - 1); }
+
+WindParams make_wind_params(const WindConfig& w) {
+  WindParams p;
+  p.density_ratio = w.density_ratio;
+  p.reynolds = w.reynolds;
+  if (w.u_star > 0)
+    p.u_star = w.u_star;
+  else if (w.shields > 0)
+    p.u_star = std::sqrt(w.shields * (w.density_ratio - 1));  // theta = u*^2 / ((s - 1) g d)
+  else
+    p.u_star = w.u_star_over_threshold * w.u_threshold;
+  return p;
+}
+
+Wind::Wind(const WindConfig& cfg, real lx, real height, real phi_b, real bed_surface, real dt,
+           real gravity, const Grains& g)
+    : cfg_(cfg), params_(make_wind_params(cfg)), lx_(lx), phi_b_(phi_b), dt_(dt), gravity_(gravity) {
+  fluid_ = {params_.rho_f(), params_.nu(), cfg.kappa, cfg.mixing_length_rc, cfg.mixing_length_seed};
+  drag_ = {params_.rho_f(), params_.nu()};
+  weight_ = std::min<real>(1, static_cast<real>(cfg.solve_every) * dt / cfg.averaging_time);
+  z_bottom_ = std::max<real>(0, bed_surface - cfg.column_depth);
+  const real span = height - z_bottom_;
+  const std::size_t n = fluid_grid_size(cfg.dz, cfg.z_uniform, cfg.stretch, span);
+  z_.resize(n);
+  fill_fluid_grid(cfg.dz, cfg.z_uniform, cfg.stretch, span, z_.data(), n);
+  n_uniform_ = std::min(n - 1, fluid_grid_uniform_nodes(cfg.dz, cfg.z_uniform, cfg.stretch, span));
+  for (real& zk : z_) zk += z_bottom_;
+  for (auto* v : {&u_, &l_, &tau_p_, &tau_f_, &dtau_f_, &slope_sum_, &intercept_sum_, &volume_sum_,
+                  &slope_avg_, &intercept_avg_, &phi_avg_, &applied_sum_})
+    v->assign(n, 0);
+  const auto ncol = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(lx / cfg.bed_dx)));
+  column_volume_.assign(ncol, 0);
+  bed_now_.assign(ncol, 0);
+  bed_z_.assign(ncol, 0);
+  measure_bed(g, true);
+  u_star_now_ = u_star_at(0);
+  // Start-up: the grains as they are, the drag linearised about the current profile; repeated,
+  // this is Newton's method on the coupled column.
+  for (int it = 0; it < kStartIterations; ++it) {
+    sample_all(g, 1);
+    solve();
+  }
+}
+
+void Wind::set_u_star(real u_star) {
+  params_.u_star = u_star;
+  cfg_.ramp_time = 0;
+}
+
+void Wind::reset_measured_stress() {
+  std::fill(applied_sum_.begin(), applied_sum_.end(), 0);
+  applied_steps_ = 0;
+}
+
+std::vector<real> Wind::measured_tau_p() const {
+  std::vector<real> tau(z_.size(), 0);
+  const real norm = 1 / (lx_ * 1 * static_cast<real>(std::max<std::uint64_t>(applied_steps_, 1)));
+  real above = 0;
+  for (std::size_t k = z_.size(); k-- > 0;) {
+    above += applied_sum_[k];
+    tau[k] = above * norm;
+  }
+  return tau;
+}
+
+real Wind::u_star_at(real t) const {
+  if (cfg_.ramp_time <= 0 || t >= cfg_.ramp_time) return params_.u_star;
+  return params_.u_star * t / cfg_.ramp_time;
+}
+
+std::size_t Wind::cell_of(real zeta) const {
+  const std::size_t n = z_.size();
+  if (zeta <= z_bottom_) return 0;
+  if (zeta < z_[n_uniform_ - 1]) return std::min(n - 2, static_cast<std::size_t>((zeta - z_bottom_) / cfg_.dz));
+  if (zeta >= z_[n - 1]) return n - 2;
+  return static_cast<std::size_t>(std::upper_bound(z_.begin(), z_.end(), zeta) - z_.begin()) - 1;
+}
+
+real Wind::fluid_velocity(real zeta) const {
+  if (zeta <= z_bottom_) return 0;  // inside the bed, below the column
+  const std::size_t k = cell_of(zeta);
+  const real w = std::clamp<real>((zeta - z_[k]) / (z_[k + 1] - z_[k]), 0, 1);
+  return (1 - w) * u_[k] + w * u_[k + 1];
+}
+
+// The part of a sphere (centre zc, radius r) between the heights a < b: pi [r^2 u - u^3/3].
+static real slab_volume(real zc, real r, real a, real b) {
+  const real lo = std::max(a - zc, -r), hi = std::min(b - zc, r);
+  if (hi <= lo) return 0;
+  return real(M_PI) * (r * r * (hi - lo) - (hi * hi * hi - lo * lo * lo) / 3);
+}
+
+Force2 Wind::fluid_force(const Grains& g, std::size_t i, real* slope, real* intercept, real* volume,
+                         real* applied) const {
+  const real r = g.radius[i], dia = 2 * r;
+  const real vol = real(M_PI) / 6 * dia * dia * dia;
+  const real zeta =
+      g.z[i] - (cfg_.bed_following ? bed_elevation_at(bed_z_.data(), bed_z_.size(), lx_, g.x[i]) : 0);
+  const real buoyancy = vol * fluid_.rho_f * gravity_;
+  if (!(zeta + r > z_bottom_ && zeta - r < z_.back())) {  // below the column (u = 0) or above it
+    const Force2 drag = drag_force(drag_, dia, (zeta > z_bottom_ ? u_.back() : 0) - g.vx[i], -g.vz[i]);
+    return {drag.x, drag.z + buoyancy};
+  }
+  // The grain sees the fluid velocity averaged over its volume, cell by cell (u = 0 for the part
+  // below the column). That is the velocity at its centre to O(d^2 u''), and it makes the
+  // linearised drag binned per cell below exactly the drag the coupled solve integrates.
+  const std::size_t k0 = cell_of(zeta - r), k1 = cell_of(zeta + r);
+  real u = 0, dtau = 0;
+  for (std::size_t k = k0; k <= k1; ++k) {
+    const real part = slab_volume(zeta, r, z_[k], z_[k + 1]);
+    u += part * real(0.5) * (u_[k] + u_[k + 1]);
+    dtau += part * dtau_f_[k];
+  }
+  u /= vol;
+  const real dux = u - g.vx[i], duz = -g.vz[i];
+  const Force2 drag = drag_force(drag_, dia, dux, duz);
+  // Horizontal Archimedes force: the stress gradient integrated over the grain's volume.
+  const real fx = drag.x + dtau;
+  const real s = drag_force_slope(drag_, dia, dux, duz), b = drag.x - s * u;
+  for (std::size_t k = k0; k <= k1; ++k) {
+    const real part = slab_volume(zeta, r, z_[k], z_[k + 1]);
+    const real f = part / vol;
+    slope[k] += f * s;
+    intercept[k] += f * b;
+    volume[k] += part;
+    if (applied) applied[k] += f * fx;
+  }
+  return {fx, drag.z + buoyancy};
+}
+
+void Wind::apply_forces(Grains& g) {
+  const std::size_t n = g.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (g.fixed[i]) continue;
+    const Force2 f =
+        fluid_force(g, i, slope_sum_.data(), intercept_sum_.data(), volume_sum_.data(), applied_sum_.data());
+    g.fx[i] += f.x;
+    g.fz[i] += f.z;
+  }
+  ++steps_since_solve_;
+  ++applied_steps_;
+}
+
+void Wind::sample_all(const Grains& g, real w) {
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (!g.fixed[i]) fluid_force(g, i, slope_sum_.data(), intercept_sum_.data(), volume_sum_.data(), nullptr);
+  steps_since_solve_ = 1;
+  fold(w);
+}
+
+// Folds the mean per step since the last solve into the running averages, with weight w.
+void Wind::fold(real w) {
+  const real inv_steps = 1 / static_cast<real>(std::max<std::uint64_t>(steps_since_solve_, 1));
+  const real area = lx_ * 1;
+  top_cell_ = 0;
+  for (std::size_t k = 0; k + 1 < z_.size(); ++k) {
+    const real phi = volume_sum_[k] * inv_steps / (area * (z_[k + 1] - z_[k]));
+    slope_avg_[k] += w * (slope_sum_[k] * inv_steps - slope_avg_[k]);
+    intercept_avg_[k] += w * (intercept_sum_[k] * inv_steps - intercept_avg_[k]);
+    phi_avg_[k] += w * (std::min<real>(phi, real(0.95)) - phi_avg_[k]);
+    slope_sum_[k] = intercept_sum_[k] = volume_sum_[k] = 0;
+    if (phi_avg_[k] > 0) top_cell_ = k + 1;
+  }
+  steps_since_solve_ = 0;
+}
+
+void Wind::measure_bed(const Grains& g, bool first) {
+  if (!cfg_.bed_following) return;  // Z stays 0
+  std::fill(column_volume_.begin(), column_volume_.end(), 0);
+  const std::size_t ncol = column_volume_.size();
+  const real inv_dx = static_cast<real>(ncol) / lx_;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    const real dia = 2 * g.radius[i];
+    auto c = static_cast<std::size_t>(g.x[i] * inv_dx);
+    if (c >= ncol) c = ncol - 1;
+    column_volume_[c] += real(M_PI) / 6 * dia * dia * dia;
+  }
+  ripples::bed_elevation(column_volume_.data(), ncol, lx_, phi_b_, bed_now_.data());
+  const real w = first ? 1 : weight_;
+  for (std::size_t c = 0; c < ncol; ++c) bed_z_[c] += w * (bed_now_[c] - bed_z_[c]);
+}
+
+void Wind::end_step(const Grains& g, real t) {
+  if (steps_since_solve_ < cfg_.solve_every) return;
+  fold(weight_);
+  measure_bed(g, false);
+  u_star_now_ = u_star_at(t);
+  solve();
+}
+
+void Wind::solve() {
+  const std::size_t n = z_.size();
+  const ColumnDrag drag{slope_avg_.data(), intercept_avg_.data(), phi_avg_.data(), lx_ * 1};
+  solve_coupled_column(fluid_, u_star_now_, drag, z_.data(), n, top_cell_ + 1, u_.data(), l_.data(),
+                       tau_f_.data());
+  // tau_p = rho_f u_*^2 - tau_f: the force on the grains above, drag and Archimedes, per area.
+  const real tau0 = fluid_.rho_f * u_star_now_ * u_star_now_;
+  for (std::size_t k = 0; k < n; ++k) tau_p_[k] = tau0 - tau_f_[k];
+  // d tau_f / dz per cell, for the horizontal Archimedes force.
+  for (std::size_t k = 0; k + 1 < n; ++k) dtau_f_[k] = (tau_f_[k + 1] - tau_f_[k]) / (z_[k + 1] - z_[k]);
+  dtau_f_[n - 1] = 0;
+  ++solves_;
+}
+
+}  // namespace ripples

@@ -1,0 +1,105 @@
+// The wind and its two-way coupling with the grains (MODEL.md "Fluid", "Fluid forces on a grain",
+// "Bed elevation").
+//
+// Each DEM step, apply_forces() adds drag and Archimedes forces to every free grain, with the
+// fluid velocity taken at the grain's height above the local bed, zeta = z - Z(x), and bins the
+// horizontal force by zeta. Every n_f steps, end_step() folds those samples into a running average
+// of tau_p(zeta) = (1/A) sum over grains above zeta of (f_drag,x + f_Arch,x), updates the bed
+// elevation Z(x) from the grain volume per column, and solves the fluid column again.
+// The averages are exponential with time constant T_avg (weight n_f dt / T_avg per solve).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "ripples/config/config.hpp"
+#include "ripples/core/grains.hpp"
+#include "ripples/physics/drag_law.hpp"
+#include "ripples/physics/fluid_column.hpp"
+
+namespace ripples {
+
+// The control parameters in simulation units.
+struct WindParams {
+  real density_ratio = 500;  // s
+  real reynolds = 22;        // R
+  real u_star = 0;           // target shear velocity [sqrt(g d)]
+  real rho_f() const;        // (6/pi) / s  [m/d^3] (grain density 6/pi: m is the mass of a d-grain)
+  real nu() const;           // sqrt(s - 1) / R  [d sqrt(g d)]
+  real shields() const;      // u_*^2 / (s - 1)
+};
+
+// u_* in sqrt(g d) from whichever of u_star, shields, u_star_over_threshold the config gives.
+WindParams make_wind_params(const WindConfig& w);
+
+class Wind {
+ public:
+  // phi_b: bed volume fraction for Z(x); bed_surface: height of the initial bed surface (the
+  // column starts cfg.column_depth below it, inside the bed: grains deeper than that see no
+  // wind); dt: the DEM time step; gravity: g (buoyancy rho_f g).
+  Wind(const WindConfig& cfg, real lx, real height, real phi_b, real bed_surface, real dt,
+       real gravity, const Grains& g);
+
+  real u_star_at(real t) const;  // with the ramp
+  // Adds the fluid forces to the free grains and samples the grain-borne stress.
+  void apply_forces(Grains& g);
+  // After the step that ended at time t: every n_f steps, update the averages and solve.
+  void end_step(const Grains& g, real t);
+
+  const WindParams& params() const { return params_; }
+  const std::vector<real>& z() const { return z_; }  // fluid nodes: height z - Z(x) [d]
+  const std::vector<real>& u() const { return u_; }          // [sqrt(g d)]
+  const std::vector<real>& l() const { return l_; }          // mixing length [d]
+  const std::vector<real>& tau_p() const { return tau_p_; }  // [m g / d^2] per unit area
+  const std::vector<real>& tau_f() const { return tau_f_; }
+  const std::vector<real>& bed_elevation() const { return bed_z_; }  // Z at column centres [d]
+  real column_width() const { return lx_ / static_cast<real>(bed_z_.size()); }
+  real phi_b() const { return phi_b_; }
+  real current_u_star() const { return u_star_now_; }
+  // Changes the target shear velocity (from the next solve on; the ramp no longer applies).
+  void set_u_star(real u_star);
+
+  // An independent check of the coupling: the grain-borne stress measured from the forces
+  // actually applied, (1/A) sum over grains above z of (f_drag,x + f_Arch,x), binned by volume
+  // like the solver's inputs and averaged per step since reset_measured_stress().
+  void reset_measured_stress();
+  std::vector<real> measured_tau_p() const;
+  std::uint64_t solves() const { return solves_; }
+
+ private:
+  std::size_t cell_of(real zeta) const;  // fluid cell [z_k, z_k+1) holding zeta (clamped)
+  real fluid_velocity(real zeta) const;
+  // Fluid force on free grain i (drag, Archimedes). Bins its linearised horizontal drag
+  // (slope S, intercept B) and its volume over the cells it spans, in proportion to its volume
+  // in each (the coupled solve, physics/coupled_column.hpp, needs them).
+  // applied (may be null): the actual horizontal force, binned the same way.
+  Force2 fluid_force(const Grains& g, std::size_t i, real* slope, real* intercept, real* volume,
+                     real* applied) const;
+  // The instantaneous linearised drag of the grains as they are, folded in with weight w.
+  void sample_all(const Grains& g, real w);
+  void fold(real w);
+  void measure_bed(const Grains& g, bool first);
+  static constexpr int kStartIterations = 6;  // Newton iterations of the start-up solve
+  real z_bottom_ = 0;
+  void solve();
+
+  WindConfig cfg_;
+  WindParams params_;
+  FluidParams fluid_;
+  DragParams drag_;
+  real lx_, phi_b_, dt_, gravity_, weight_;
+  real u_star_now_ = 0;
+  std::size_t n_uniform_ = 0;  // nodes of the uniform part of the grid
+  std::vector<real> z_, u_, l_, tau_p_, tau_f_, dtau_f_;
+  // Per cell: the linearised drag and the grain volume, summed over the steps since the last
+  // solve, and their running averages per step (volume as a volume fraction).
+  std::vector<real> slope_sum_, intercept_sum_, volume_sum_;
+  std::vector<real> slope_avg_, intercept_avg_, phi_avg_;
+  std::size_t top_cell_ = 0;  // highest cell holding grains in the averages
+  std::vector<real> applied_sum_;  // actual horizontal fluid force per cell, summed
+  std::uint64_t applied_steps_ = 0;
+  std::vector<real> column_volume_, bed_now_, bed_z_;
+  std::uint64_t steps_since_solve_ = 0, solves_ = 0;
+};
+
+}  // namespace ripples

@@ -1,0 +1,35 @@
+// Bed elevation from the grain volume (paper SI, eq. for Z; MODEL.md "Bed elevation"):
+//   Z(x) = (1/phi_b) integral over z of [phi(x, z) - mean_x phi(x, z)] dz.
+// Over the whole height of a column of width dx (and 1 d thick) the integral of phi is the grain
+// volume V(x) in it divided by dx, and that of the mean is V_total / L_x, so
+//   Z(x) = (V(x) / dx - V_total / L_x) / phi_b,   whose mean over x is zero by construction.
+#pragma once
+
+#include <cstddef>
+
+#include "ripples/core/real.hpp"
+
+namespace ripples {
+
+// column_volume[c]: grain volume whose centres fall in column c of width lx / n.
+RIPPLES_HD inline void bed_elevation(const real* column_volume, std::size_t n, real lx, real phi_b,
+                                     real* z_out) {
+  real total = 0;
+  for (std::size_t c = 0; c < n; ++c) total += column_volume[c];
+  const real dx = lx / static_cast<real>(n);
+  for (std::size_t c = 0; c < n; ++c) z_out[c] = (column_volume[c] / dx - total / lx) / phi_b;
+}
+
+// Z at x by linear interpolation between column centres, periodic in x.
+RIPPLES_HD inline real bed_elevation_at(const real* z_col, std::size_t n, real lx, real x) {
+  const real dx = lx / static_cast<real>(n);
+  real f = x / dx - real(0.5);
+  if (f < 0) f += static_cast<real>(n);
+  std::size_t c = static_cast<std::size_t>(f);
+  if (c >= n) c = n - 1;
+  const real w = f - static_cast<real>(c);
+  const std::size_t c1 = c + 1 == n ? 0 : c + 1;
+  return (1 - w) * z_col[c] + w * z_col[c1];
+}
+
+}  // namespace ripples

@@ -1,0 +1,56 @@
+// Fluid forces on a grain (DAC12; MODEL.md "Fluid forces on a grain").
+//
+//   drag:       f = (pi/8) rho_f D^2 C_d(R_u) |u - u_p| (u - u_p),   R_u = |u - u_p| D / nu,
+//               C_d = (sqrt(C_inf) + sqrt(R_c' / R_u))^2, C_inf = 0.5, R_c' = 24
+//               (Ferguson & Church 2004 form). C_d |u - u_p| = (sqrt(C_inf |du|) + sqrt(R_c' nu/D))^2
+//               has no singularity at zero slip, which is how it is evaluated here.
+//   Archimedes: (pi/6) D^3 rho_f g upward (buoyancy) and (pi/6) D^3 d(tau_f)/dz along x.
+// Pure functions: callable from host and CUDA code alike.
+#pragma once
+
+#include <cmath>
+
+#include "ripples/core/real.hpp"
+
+namespace ripples {
+
+struct DragParams {
+  real rho_f;           // fluid density [m/d^3]
+  real nu;              // kinematic viscosity [d sqrt(g d)]
+  real c_inf = 0.5;     // drag coefficient at high Reynolds number
+  real r_c = 24;        // the Stokes-limit constant: C_d -> r_c / R_u
+};
+
+struct Force2 {
+  real x, z;
+};
+
+// Drag on a grain of diameter dia with slip (dux, duz) = u_fluid - u_grain.
+RIPPLES_HD inline Force2 drag_force(const DragParams& p, real dia, real dux, real duz) {
+  const real slip = std::sqrt(dux * dux + duz * duz);
+  const real root = std::sqrt(p.c_inf * slip) + std::sqrt(p.r_c * p.nu / dia);
+  const real coef = real(M_PI) / 8 * p.rho_f * dia * dia * root * root;  // times slip vector
+  return {coef * dux, coef * duz};
+}
+
+// d(drag_x)/du_x: the change of the horizontal drag with the fluid velocity, at slip (dux, duz).
+RIPPLES_HD inline real drag_force_slope(const DragParams& p, real dia, real dux, real duz) {
+  const real slip = std::sqrt(dux * dux + duz * duz);
+  const real sc = std::sqrt(p.c_inf * slip), a = std::sqrt(p.r_c * p.nu / dia);
+  const real pre = real(M_PI) / 8 * p.rho_f * dia * dia;
+  const real coef = pre * (sc + a) * (sc + a);
+  if (slip <= 0) return coef;
+  return coef + pre * (sc + a) * std::sqrt(p.c_inf) * dux * dux / (slip * std::sqrt(slip));
+}
+
+// Settling velocity in still fluid from this drag law: the weight less buoyancy,
+// (pi/6) D^3 (rho_p - rho_f) g, balances the drag. In units of sqrt(g D) with s = rho_p/rho_f:
+// sqrt(w) = [-sqrt(r_c nu/D) + sqrt(r_c nu/D + 4 sqrt(c_inf) sqrt(4 (s-1) g D / 3))] / (2 sqrt(c_inf)).
+RIPPLES_HD inline real terminal_velocity(const DragParams& p, real s, real dia, real gravity) {
+  const real a = std::sqrt(p.r_c * p.nu / dia);
+  const real b = std::sqrt(4 * (s - 1) * gravity * dia / 3);
+  const real y = (-a + std::sqrt(a * a + 4 * std::sqrt(p.c_inf) * b)) / (2 * std::sqrt(p.c_inf));
+  return y * y;
+}
+
+}  // namespace ripples

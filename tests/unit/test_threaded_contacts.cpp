@@ -1,0 +1,129 @@
+// The threaded contact loop against the serial one (above kParallelMinGrains grains), and its
+// determinism for a fixed thread count. Runs with any OpenMP; without it, threads are 1 anyway.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "ripples/dem/contacts.hpp"
+#include "ripples/neighbor/neighbor_list.hpp"
+#include "ripples/physics/contact_law.hpp"
+
+using namespace ripples;
+
+namespace {
+
+struct Loads {
+  std::vector<real> fx, fz, tq, history;
+  std::size_t contacts;
+};
+
+// 12,000 grains on a jittered lattice with overlaps, random velocities and spins.
+Grains dense_grains() {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<real> dia(0.8, 1.2), jit(-0.15, 0.15), vel(-1, 1);
+  Grains g;
+  for (int k = 0; k < 12000; ++k)
+    g.add(dia(rng), 0.5 + (k % 400) * 0.95 + jit(rng), 0.6 + (k / 400) * 0.95 + jit(rng), vel(rng), vel(rng), vel(rng));
+  return g;
+}
+
+Loads loads(int threads, bool nested = false) {
+  Grains g = dense_grains();
+  NeighborList nl;
+  nl.configure(380, 0.2, 0.6);
+  std::vector<real> history;
+  nl.build(g, history);
+  for (std::size_t k = 0; k < history.size(); ++k) history[k] = 1e-5 * static_cast<real>(k % 7);
+  ContactWorkspace ws;
+  const ContactParams p;
+  ContactStats st{};
+#ifdef _OPENMP
+  omp_set_num_threads(threads);
+  if (nested) {
+#pragma omp parallel num_threads(2)
+    {
+#pragma omp single
+      st = compute_pair_contacts(g, nl, history, p, 380, 1e-3, ws);
+    }
+  } else {
+    st = compute_pair_contacts(g, nl, history, p, 380, 1e-3, ws);
+  }
+  omp_set_num_threads(1);
+#else
+  (void)threads;
+  (void)nested;
+  st = compute_pair_contacts(g, nl, history, p, 380, 1e-3, ws);
+#endif
+  return {g.fx, g.fz, g.torque, history, st.contacts};
+}
+
+void expect_close(const Loads& a, const Loads& b) {
+  ASSERT_EQ(a.contacts, b.contacts);
+  ASSERT_GT(a.contacts, 10000u);
+  real worst = 0, scale = 0;
+  for (std::size_t i = 0; i < a.fx.size(); ++i) {
+    worst = std::max({worst, std::fabs(a.fx[i] - b.fx[i]), std::fabs(a.fz[i] - b.fz[i]), std::fabs(a.tq[i] - b.tq[i])});
+    scale = std::max({scale, std::fabs(a.fx[i]), std::fabs(a.fz[i])});
+  }
+  // Only the order of the sums differs: round-off, 1e-12 of the largest force.
+  EXPECT_LT(worst, 1e-12 * scale);
+  EXPECT_EQ(a.history, b.history);  // each pair is computed once, by one thread: bitwise equal
+}
+
+}  // namespace
+
+TEST(ThreadedContacts, MatchSerialForTwoAndThreeThreads) {
+  const Loads serial = loads(1);
+  expect_close(loads(2), serial);
+  expect_close(loads(3), serial);
+}
+
+TEST(ThreadedContacts, AreDeterministicForAFixedThreadCount) {
+  const Loads a = loads(2), b = loads(2);
+  EXPECT_EQ(a.fx, b.fx);
+  EXPECT_EQ(a.fz, b.fz);
+  EXPECT_EQ(a.tq, b.tq);
+}
+
+TEST(ThreadedContacts, CalledInsideAParallelRegionRunSerially) {
+  expect_close(loads(2, /*nested=*/true), loads(1));
+}
+
+TEST(PairContacts, ApplyTheLawToBothGrainsWithTheirOwnLeverArms) {
+  // Two grains of different sizes in contact, sliding and spinning: the loads that
+  // compute_pair_contacts adds must be F = fn n + ft t on i, -F on j, and the torque of each
+  // force about each grain's own centre, r x F with r from the centre to the contact point.
+  Grains g;
+  g.add(1.0, 5.0, 5.0, 0.3, -0.2, 1.5);
+  g.add(0.8, 5.5, 5.7, -0.1, 0.4, -2.0);
+  NeighborList nl;
+  nl.configure(20, 0.2, 0.5);
+  std::vector<real> history;
+  nl.build(g, history);
+  ASSERT_EQ(nl.pair_count(), 1u);
+  history[0] = 2e-4;
+  ContactWorkspace ws;
+  const ContactParams p;
+  compute_pair_contacts(g, nl, history, p, 20, 1e-3, ws);
+  // Independent evaluation: i = 0, j = 1, n from j to i.
+  const real dx = 5.0 - 5.5, dz = 5.0 - 5.7, d = std::hypot(dx, dz), nx = dx / d, nz = dz / d;
+  const real ri = 0.5, rj = 0.4, overlap = ri + rj - d;
+  ASSERT_GT(overlap, 0);
+  const RelativeVelocity rv = relative_velocity(nx, nz, 0.3 + 0.1, -0.2 - 0.4, ri, 1.5, rj, -2.0);
+  const ContactForce f = contact_force(p, overlap, rv.vn, rv.vt, 2e-4, 1e-3);
+  ASSERT_NE(f.ft, 0);
+  const real fx = f.fn * nx - f.ft * nz, fz = f.fn * nz + f.ft * nx;
+  EXPECT_NEAR(g.fx[0], fx, 1e-12);
+  EXPECT_NEAR(g.fz[0], fz, 1e-12);
+  EXPECT_NEAR(g.fx[1], -fx, 1e-12);
+  EXPECT_NEAR(g.fz[1], -fz, 1e-12);
+  // Contact point: -r_i n from i, +r_j n from j; torque_y = r_z F_x - r_x F_z.
+  EXPECT_NEAR(g.torque[0], (-ri * nz) * fx - (-ri * nx) * fz, 1e-12);
+  EXPECT_NEAR(g.torque[1], (rj * nz) * (-fx) - (rj * nx) * (-fz), 1e-12);
+  EXPECT_NEAR(history[0], f.xi, 1e-15);
+}

@@ -1,0 +1,115 @@
+// Verification of the fluid forces on single grains: terminal velocity in still fluid, and a
+// grain accelerated by the wind, against the drag law of MODEL.md written out independently here.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ripples/sim/simulation.hpp"
+
+using namespace ripples;
+
+namespace {
+
+constexpr real kPi = 3.14159265358979323846;
+
+// MODEL.md, "Fluid forces on a grain": the settling speed of a grain of diameter d in still fluid.
+real model_terminal_velocity(real s, real reynolds) {
+  const real nu = std::sqrt(s - 1) / reynolds, c_inf = 0.5;
+  const real root = (-std::sqrt(24 * nu) + std::sqrt(24 * nu + 4 * std::sqrt(c_inf) * std::sqrt(4 * (s - 1) / 3.0))) /
+                    (2 * std::sqrt(c_inf));
+  return root * root;
+}
+
+WindConfig still_air(real s, real reynolds) {
+  WindConfig w;
+  w.density_ratio = s;
+  w.reynolds = reynolds;
+  w.u_star = 0;  // no wind: a column at rest
+  w.bed_following = false;
+  return w;
+}
+
+SimParams tall_box(real height) {
+  SimParams p;
+  p.lx = 10;
+  p.height = height;
+  p.dt = 1e-3;
+  return p;
+}
+
+}  // namespace
+
+struct TerminalCase {
+  real s, reynolds;
+};
+
+class TerminalVelocity : public ::testing::TestWithParam<TerminalCase> {};
+
+TEST_P(TerminalVelocity, FallingGrainReachesTheClosedForm) {
+  const auto [s, reynolds] = GetParam();
+  const real w = model_terminal_velocity(s, reynolds);
+  // Relaxation time of the fall ~ w / g (the drag balances the weight at w): after 12 of them
+  // the speed is within 1e-5 of w, far inside the 1 % asked.
+  const real duration = 12 * w + 5;
+  const real height = 0.5 * w * w + w * duration + 100;
+  Grains g;
+  g.add(1.0, 5, height - 50);
+  Simulation sim(std::move(g), tall_box(height));
+  sim.enable_wind(still_air(s, reynolds), 1, 0);
+  while (sim.time() < duration) sim.step();
+  EXPECT_NEAR(-sim.grains().vz[0], w, 0.01 * w) << "s " << s << " R " << reynolds;
+  EXPECT_NEAR(sim.grains().vx[0], 0, 1e-12);
+}
+
+INSTANTIATE_TEST_SUITE_P(SeveralReynolds, TerminalVelocity,
+                         ::testing::Values(TerminalCase{500, 22}, TerminalCase{500, 11}, TerminalCase{500, 1},
+                                           TerminalCase{2200, 22}, TerminalCase{2.65, 5}));
+
+TEST(WindDrag, GrainAtRestReachesTheWindSpeedOnTheDragTimeScale) {
+  // No gravity: a grain at rest at z = 40 d in the log layer is dragged along x only. Its speed
+  // follows dv/dt = (pi/8) rho_f d^2 C_d |u - v| (u - v) / m with u = u(40 d) from the column.
+  const real s = 500, reynolds = 22;
+  WindConfig w;
+  w.density_ratio = s;
+  w.reynolds = reynolds;
+  w.u_star = 5;
+  w.bed_following = false;
+  SimParams p = tall_box(1000);
+  p.lx = 1e6;  // the grain's own drag on the column, tau_p = f / L_x, is then 1e-4 of rho_f u_*^2
+  p.gravity = 0;
+  Grains g;
+  g.add(1.0, 5, 40);
+  Simulation sim(std::move(g), p);
+  sim.enable_wind(w, 1, 0);
+  const Wind& wind = *sim.wind();
+  real u40 = 0;
+  for (std::size_t k = 0; k + 1 < wind.z().size(); ++k)
+    if (wind.z()[k] <= 40 && wind.z()[k + 1] > 40)
+      u40 = wind.u()[k] + (40 - wind.z()[k]) / (wind.z()[k + 1] - wind.z()[k]) * (wind.u()[k + 1] - wind.u()[k]);
+  ASSERT_GT(u40, 10);
+  // Independent integration of the drag ODE (RK4, step 1e-3).
+  const real rho_f = 6 / kPi / s, nu = std::sqrt(s - 1) / reynolds, mass = 1;
+  auto accel = [&](real v) {
+    const real slip = u40 - v, re = std::fabs(slip) / nu;
+    const real cd = std::pow(std::sqrt(0.5) + std::sqrt(24 / re), 2);
+    return kPi / 8 * rho_f * cd * std::fabs(slip) * slip / mass;
+  };
+  // The drag time scale at the start: m / (d f/d slip) with the slip u40.
+  const real t_drag = u40 / accel(0);
+  real v = 0;
+  const real h = 1e-3;
+  real worst = 0;
+  while (sim.time() < 3 * t_drag) {
+    sim.step();
+    const real k1 = accel(v), k2 = accel(v + h / 2 * k1), k3 = accel(v + h / 2 * k2), k4 = accel(v + h * k3);
+    v += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    worst = std::max(worst, std::fabs(sim.grains().vx[0] - v));
+    ASSERT_NEAR(sim.grains().z[0], 40, 1e-9);  // no vertical force
+  }
+  // The grain moves with the independent solution to within 0.5 % of the wind speed (the column
+  // is solved every n_f steps and feels the grain's own drag, both small here).
+  EXPECT_LT(worst, 5e-3 * u40);
+  // After three drag times it has caught up most of the way with the wind.
+  EXPECT_GT(sim.grains().vx[0], 0.6 * u40);
+  EXPECT_LT(sim.grains().vx[0], u40);
+}

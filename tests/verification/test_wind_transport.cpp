@@ -1,0 +1,164 @@
+// Coupled transport at small size (s = 500, R = 22): momentum balance, threshold behaviour, and
+// independence of the coupling numerics. One bed of 600 grains over L_x = 60 d, poured once.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <algorithm>
+#include <numeric>
+
+#include "ripples/analysis/transport.hpp"
+#include "ripples/setup/bed.hpp"
+#include "ripples/sim/run.hpp"
+#include "ripples/sim/simulation.hpp"
+
+using namespace ripples;
+
+namespace {
+
+Config small_case() {
+  Config cfg;
+  cfg.domain.lx = 60;
+  cfg.domain.height = 500;
+  cfg.bed.count = 600;
+  cfg.bed.seed = 4;
+  return cfg;
+}
+
+const Bed& shared_bed() {
+  static const Bed bed = pour_bed(small_case(), nullptr, nullptr);
+  return bed;
+}
+
+struct Series {
+  std::vector<real> q;  // q_s sampled every 0.5 sqrt(d/g)
+  real mean() const { return std::accumulate(q.begin(), q.end(), real(0)) / static_cast<real>(q.size()); }
+  // Standard error from blocks of 10 samples (5 sqrt(d/g), longer than the flux correlation
+  // time of a few sqrt(d/g) seen in these runs).
+  real error() const {
+    const std::size_t b = 10, nb = q.size() / b;
+    std::vector<real> means;
+    for (std::size_t k = 0; k < nb; ++k)
+      means.push_back(std::accumulate(q.begin() + k * b, q.begin() + (k + 1) * b, real(0)) / b);
+    const real m = std::accumulate(means.begin(), means.end(), real(0)) / nb;
+    real var = 0;
+    for (real v : means) var += (v - m) * (v - m);
+    return std::sqrt(var / (nb - 1) / nb);
+  }
+};
+
+class TransportRun {
+ public:
+  explicit TransportRun(const WindConfig& w) : cfg_(small_case()) {
+    cfg_.wind = w;
+    const Bed& bed = shared_bed();
+    measure_ = initial_bed_measure(cfg_, bed.grains);
+    Grains g = bed.grains;
+    // Kick-start: the 10 highest grains are launched downwind, as if splashed. From a bed at rest
+    // the first grains are dislodged by the wind only after a long, random wait at this size.
+    std::vector<std::size_t> order(g.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::partial_sort(order.begin(), order.begin() + 10, order.end(),
+                      [&](std::size_t a, std::size_t b) { return g.z[a] > g.z[b]; });
+    for (int k = 0; k < 10; ++k) {
+      g.vx[order[k]] = 5;
+      g.vz[order[k]] = 5;
+    }
+    sim_ = std::make_unique<Simulation>(std::move(g), make_sim_params(cfg_, bed.grains), bed.springs);
+    sim_->enable_wind(cfg_.wind, measure_.phi_b, measure_.surface);
+  }
+  void run_until(real t) {
+    while (sim_->time() < t) sim_->step();
+  }
+  Series sample(real duration) {
+    Series s;
+    const real end = sim_->time() + duration;
+    while (sim_->time() < end) {
+      run_until(sim_->time() + 0.5);
+      s.q.push_back(sediment_flux(sim_->grains(), cfg_.domain.lx, measure_.phi_b));
+    }
+    return s;
+  }
+  Simulation& sim() { return *sim_; }
+
+ private:
+  Config cfg_;
+  BedMeasure measure_;
+  std::unique_ptr<Simulation> sim_;
+};
+
+WindConfig wind(real u_star) {
+  WindConfig w;
+  w.u_star = u_star;
+  return w;
+}
+
+}  // namespace
+
+TEST(WindTransport, SteadyTransportBalancesMomentumAndStopsBelowThreshold) {
+  TransportRun run(wind(6));
+  run.run_until(40);  // transport builds up from the bed at rest in ~30 sqrt(d/g)
+  Wind& w = const_cast<Wind&>(*run.sim().wind());
+  w.reset_measured_stress();
+  // tau_f averaged over the same window as the measured grain stress.
+  std::vector<real> tau_f(w.z().size(), 0);
+  int samples = 0;
+  Series above;
+  for (int block = 0; block < 40; ++block) {
+    const Series s = run.sample(0.5);
+    above.q.insert(above.q.end(), s.q.begin(), s.q.end());
+    for (std::size_t k = 0; k < tau_f.size(); ++k) tau_f[k] += w.tau_f()[k];
+    ++samples;
+  }
+  const std::vector<real> tau_p = w.measured_tau_p();
+  const real tau0 = w.params().rho_f() * 36;
+  real worst = 0, worst_z = 0;
+  for (std::size_t k = 0; k < tau_f.size(); ++k) {
+    const real dev = std::fabs(tau_p[k] + tau_f[k] / samples - tau0) / tau0;
+    if (dev > worst) worst = dev, worst_z = w.z()[k];
+  }
+  std::printf("u* = 6: q_s = %.4g +- %.2g; max |tau_p + tau_f - rho_f u*^2| / rho_f u*^2 = %.3g at z = %.1f\n",
+              above.mean(), above.error(), worst, worst_z);
+  // The stress measured on the grains (forces actually applied) plus the fluid stress of the
+  // solver equals the imposed stress at every height. What separates them is the solver's
+  // linearised, time-averaged drag against the instantaneous one: 5 % of rho_f u*^2.
+  EXPECT_LT(worst, 0.05);
+  // Well above threshold, transport is sustained.
+  EXPECT_GT(above.mean(), 0.3);
+  const Series later = run.sample(10);
+  EXPECT_GT(later.mean(), 0.5 * above.mean());
+  // Well below threshold (u* = 1.5, a Shields number 16 times smaller), transport dies out: the
+  // grains' kinetic energy falls by more than 100 times (no saltation is left: what moves is the
+  // slow rolling of a few surface grains, which the model, without rolling resistance, lets go
+  // on), and the flux falls under 5 % of the sustained one.
+  const real ke_above = run.sim().energy().kinetic;
+  w.set_u_star(1.5);
+  run.run_until(run.sim().time() + 40);
+  const Series below = run.sample(5);
+  const real ke_below = run.sim().energy().kinetic;
+  std::printf("u* = 1.5 after 40 sqrt(d/g): q_s = %.3g, kinetic energy %.3g (at u* = 6: %.3g)\n", below.mean(),
+              ke_below, ke_above);
+  EXPECT_LT(ke_below, 0.01 * ke_above);
+  EXPECT_LT(std::fabs(below.mean()), 0.05 * above.mean());
+}
+
+TEST(WindTransport, FluxGrowsWithTheWindAndDoesNotDependOnTheCouplingNumerics) {
+  auto steady = [](WindConfig w) {
+    TransportRun run(w);
+    run.run_until(40);
+    return run.sample(30);
+  };
+  const Series q6 = steady(wind(6));
+  WindConfig fine = wind(6);
+  fine.solve_every = 5;       // half of the default n_f = 10
+  fine.averaging_time = 0.5;  // half of the default T_avg = 1
+  const Series q6_fine = steady(fine);
+  const Series q4 = steady(wind(4));
+  std::printf("q_s(u*=4) = %.4g +- %.2g, q_s(u*=6) = %.4g +- %.2g, halved n_f and T_avg: %.4g +- %.2g\n",
+              q4.mean(), q4.error(), q6.mean(), q6.error(), q6_fine.mean(), q6_fine.error());
+  // q_s grows with u*: the difference is many standard errors.
+  EXPECT_GT(q6.mean() - q4.mean(), 3 * std::hypot(q6.error(), q4.error()));
+  // Halving n_f and T_avg changes q_s by less than its statistical error (2 sigma of the
+  // difference of two independent estimates).
+  EXPECT_LT(std::fabs(q6_fine.mean() - q6.mean()), 2 * std::hypot(q6.error(), q6_fine.error()));
+}
