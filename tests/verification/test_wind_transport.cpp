@@ -99,30 +99,45 @@ TEST(WindTransport, SteadyTransportBalancesMomentumAndStopsBelowThreshold) {
   TransportRun run(wind(6));
   run.run_until(40);  // transport builds up from the bed at rest in ~30 sqrt(d/g)
   Wind& w = const_cast<Wind&>(*run.sim().wind());
-  w.reset_measured_stress();
-  // tau_f averaged over the same window as the measured grain stress.
-  std::vector<real> tau_f(w.z().size(), 0);
-  int samples = 0;
-  Series above;
-  for (int block = 0; block < 40; ++block) {
-    const Series s = run.sample(0.5);
-    above.q.insert(above.q.end(), s.q.begin(), s.q.end());
-    for (std::size_t k = 0; k < tau_f.size(); ++k) tau_f[k] += w.tau_f()[k];
-    ++samples;
-  }
-  const std::vector<real> tau_p = w.measured_tau_p();
+  // Eight blocks of 2.5 sqrt(d/g): in each, the grain-borne stress measured from the forces
+  // actually applied, and the solver's fluid stress sampled every 0.5, averaged.
+  const std::size_t nz = w.z().size();
+  const int blocks = 8;
+  std::vector<std::vector<real>> dev(blocks, std::vector<real>(nz, 0));
   const real tau0 = w.params().rho_f() * 36;
-  real worst = 0, worst_z = 0;
-  for (std::size_t k = 0; k < tau_f.size(); ++k) {
-    const real dev = std::fabs(tau_p[k] + tau_f[k] / samples - tau0) / tau0;
-    if (dev > worst) worst = dev, worst_z = w.z()[k];
+  Series above;
+  for (int b = 0; b < blocks; ++b) {
+    w.reset_measured_stress();
+    std::vector<real> tau_f(nz, 0);
+    for (int k = 0; k < 5; ++k) {
+      const Series s = run.sample(0.5);
+      above.q.insert(above.q.end(), s.q.begin(), s.q.end());
+      for (std::size_t j = 0; j < nz; ++j) tau_f[j] += w.tau_f()[j] / 5;
+    }
+    const std::vector<real> tau_p = w.measured_tau_p();
+    for (std::size_t j = 0; j < nz; ++j) dev[b][j] = (tau_p[j] + tau_f[j] - tau0) / tau0;
   }
-  std::printf("u* = 6: q_s = %.4g +- %.2g; max |tau_p + tau_f - rho_f u*^2| / rho_f u*^2 = %.3g at z = %.1f\n",
-              above.mean(), above.error(), worst, worst_z);
-  // The stress measured on the grains (forces actually applied) plus the fluid stress of the
-  // solver equals the imposed stress at every height. What separates them is the solver's
-  // linearised, time-averaged drag against the instantaneous one: 5 % of rho_f u*^2.
-  EXPECT_LT(worst, 0.05);
+  // At every height: the mean deviation over the blocks, against its standard error.
+  real excess = -1, largest = 0, largest_z = 0, largest_se = 0, max_se = 0;
+  for (std::size_t j = 0; j < nz; ++j) {
+    real m = 0, v = 0;
+    for (int b = 0; b < blocks; ++b) m += dev[b][j] / blocks;
+    for (int b = 0; b < blocks; ++b) v += (dev[b][j] - m) * (dev[b][j] - m);
+    const real se = std::sqrt(v / (blocks - 1) / blocks);
+    excess = std::max(excess, std::fabs(m) - 3 * se);
+    max_se = std::max(max_se, se);
+    if (std::fabs(m) > largest) largest = std::fabs(m), largest_z = w.z()[j], largest_se = se;
+  }
+  std::printf("u* = 6: q_s = %.4g +- %.2g; largest |tau_p + tau_f - rho_f u*^2| / rho_f u*^2 = %.3g +- %.2g at z = %.1f"
+              " (largest standard error %.2g)\n",
+              above.mean(), above.error(), largest, largest_se, largest_z, max_se);
+  // The stress measured on the grains plus the fluid stress of the solver equals the imposed
+  // stress at every height, within three standard errors of the block average (the saltation
+  // layer holds few grains: its stress is noisy) and 3 % for what is systematic: the solver
+  // integrates a time-averaged, linearised drag, the grains feel the instantaneous one. The
+  // standard errors themselves must be small for this to mean anything.
+  EXPECT_LT(excess, 0.03);
+  EXPECT_LT(max_se, 0.03);
   // Well above threshold, transport is sustained.
   EXPECT_GT(above.mean(), 0.3);
   const Series later = run.sample(10);
@@ -150,8 +165,8 @@ TEST(WindTransport, FluxGrowsWithTheWindAndDoesNotDependOnTheCouplingNumerics) {
   };
   const Series q6 = steady(wind(6));
   WindConfig fine = wind(6);
-  fine.solve_every = 5;       // half of the default n_f = 10
-  fine.averaging_time = 0.5;  // half of the default T_avg = 1
+  fine.solve_every = 5;     // half of the default n_f = 10
+  fine.averaging_time = 2;  // half of the default T_avg = 4
   const Series q6_fine = steady(fine);
   const Series q4 = steady(wind(4));
   std::printf("q_s(u*=4) = %.4g +- %.2g, q_s(u*=6) = %.4g +- %.2g, halved n_f and T_avg: %.4g +- %.2g\n",

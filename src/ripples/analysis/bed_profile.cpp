@@ -5,13 +5,6 @@
 
 namespace ripples {
 
-real sphere_slab_volume(real zc, real r, real z1, real z2) {
-  const real a = std::max(z1 - zc, -r), b = std::min(z2 - zc, r);
-  if (b <= a) return 0;
-  auto prim = [r](real u) { return r * r * u - u * u * u / 3; };
-  return real(M_PI) * (prim(b) - prim(a));
-}
-
 Profile volume_fraction_profile(const Grains& g, real lx, real dz, real zmax, bool include_fixed) {
   Profile p;
   p.dz = dz;

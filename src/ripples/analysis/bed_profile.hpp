@@ -8,11 +8,10 @@
 #include <vector>
 
 #include "ripples/core/grains.hpp"
+#include "ripples/physics/sphere_slab.hpp"
 
 namespace ripples {
 
-// Volume of the part of a sphere (centre zc, radius r) between the planes z1 < z2.
-real sphere_slab_volume(real zc, real r, real z1, real z2);
 
 struct Profile {
   real dz = 0;

@@ -45,7 +45,7 @@ struct ContactConfig {
 struct TimeConfig {
   real dt = 0;              // [sqrt(d/g)] 0 means automatic: dt = t_c / steps_per_contact
   real steps_per_contact = 30;
-  real duration = 20;       // [sqrt(d/g)] simulated time of `ripples run` after the bed is ready
+  real duration = 100;      // [sqrt(d/g)] simulated time of `ripples run` after the bed is ready
 };
 
 struct NeighborConfig {
@@ -88,7 +88,7 @@ struct WindConfig {
   real ramp_time = 0;              // [sqrt(d/g)] u_* grows linearly from 0 over this time
   // Coupling.
   std::uint64_t solve_every = 10;  // n_f: DEM steps between fluid solves
-  real averaging_time = 1;         // [sqrt(d/g)] T_avg of tau_p and Z(x)
+  real averaging_time = 4;         // [sqrt(d/g)] T_avg of tau_p and Z(x) (docs/wind.md)
   // Fluid column.
   real column_depth = 3;  // [d] its bottom (u = 0) lies this far below the initial bed surface
   real dz = 0.1;         // [d] grid spacing near the bed
@@ -111,7 +111,7 @@ struct OutputConfig {
   std::vector<std::uint64_t> track;  // ids of grains whose trajectories are recorded
   real track_interval = 0.01;       // [sqrt(d/g)]
   real profile_interval = 1;         // [sqrt(d/g)] fluid and grain profiles, Z(x, t); 0 disables
-  real average_start = 0;            // [sqrt(d/g)] time-averaged profiles from this time on
+  real average_start = 50;           // [sqrt(d/g)] time-averaged profiles from this time on
 };
 
 struct Config {

@@ -5,6 +5,7 @@
 
 #include "ripples/physics/bed_elevation.hpp"
 #include "ripples/physics/coupled_column.hpp"
+#include "ripples/physics/sphere_slab.hpp"
 
 namespace ripples {
 
@@ -96,13 +97,6 @@ real Wind::fluid_velocity(real zeta) const {
   return (1 - w) * u_[k] + w * u_[k + 1];
 }
 
-// The part of a sphere (centre zc, radius r) between the heights a < b: pi [r^2 u - u^3/3].
-static real slab_volume(real zc, real r, real a, real b) {
-  const real lo = std::max(a - zc, -r), hi = std::min(b - zc, r);
-  if (hi <= lo) return 0;
-  return real(M_PI) * (r * r * (hi - lo) - (hi * hi * hi - lo * lo * lo) / 3);
-}
-
 Force2 Wind::fluid_force(const Grains& g, std::size_t i, real* slope, real* intercept, real* volume,
                          real* applied) const {
   const real r = g.radius[i], dia = 2 * r;
@@ -120,7 +114,7 @@ Force2 Wind::fluid_force(const Grains& g, std::size_t i, real* slope, real* inte
   const std::size_t k0 = cell_of(zeta - r), k1 = cell_of(zeta + r);
   real u = 0, dtau = 0;
   for (std::size_t k = k0; k <= k1; ++k) {
-    const real part = slab_volume(zeta, r, z_[k], z_[k + 1]);
+    const real part = sphere_slab_volume(zeta, r, z_[k], z_[k + 1]);
     u += part * real(0.5) * (u_[k] + u_[k + 1]);
     dtau += part * dtau_f_[k];
   }
@@ -131,7 +125,7 @@ Force2 Wind::fluid_force(const Grains& g, std::size_t i, real* slope, real* inte
   const real fx = drag.x + dtau;
   const real s = drag_force_slope(drag_, dia, dux, duz), b = drag.x - s * u;
   for (std::size_t k = k0; k <= k1; ++k) {
-    const real part = slab_volume(zeta, r, z_[k], z_[k + 1]);
+    const real part = sphere_slab_volume(zeta, r, z_[k], z_[k + 1]);
     const real f = part / vol;
     slope[k] += f * s;
     intercept[k] += f * b;
