@@ -90,9 +90,9 @@ struct WindConfig {
   std::uint64_t solve_every = 10;  // n_f: DEM steps between fluid solves
   real averaging_time = 4;         // [sqrt(d/g)] T_avg of tau_p and Z(x) (docs/wind.md)
   // Fluid column.
-  real column_depth = 3;  // [d] its bottom (u = 0) lies this far below the initial bed surface
+  real column_depth = 1.5;  // [d] its bottom (u = 0) lies this far below the initial bed surface
   real dz = 0.1;         // [d] grid spacing near the bed
-  real z_uniform = 60;   // [d] uniform spacing up to here, then stretched
+  real z_uniform = 20;   // [d] uniform spacing up to here (above the column bottom), then stretched
   real stretch = 1.02;   // spacing growth per node above z_uniform
   real kappa = 0.4;
   real mixing_length_rc = 7;

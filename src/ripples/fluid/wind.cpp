@@ -198,8 +198,9 @@ void Wind::end_step(const Grains& g, real t) {
 void Wind::solve() {
   const std::size_t n = z_.size();
   const ColumnDrag drag{slope_avg_.data(), intercept_avg_.data(), phi_avg_.data(), lx_ * 1};
-  solve_coupled_column(fluid_, u_star_now_, drag, z_.data(), n, top_cell_ + 1, u_.data(), l_.data(),
-                       tau_f_.data());
+  const real guess = solves_ > 0 ? tau_f_[0] : fluid_.rho_f * u_star_now_ * u_star_now_;
+  shots_ += static_cast<std::uint64_t>(solve_coupled_column(fluid_, u_star_now_, drag, z_.data(), n, top_cell_ + 1,
+                                                            u_.data(), l_.data(), tau_f_.data(), guess));
   // tau_p = rho_f u_*^2 - tau_f: the force on the grains above, drag and Archimedes, per area.
   const real tau0 = fluid_.rho_f * u_star_now_ * u_star_now_;
   for (std::size_t k = 0; k < n; ++k) tau_p_[k] = tau0 - tau_f_[k];

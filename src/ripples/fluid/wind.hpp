@@ -65,6 +65,7 @@ class Wind {
   void reset_measured_stress();
   std::vector<real> measured_tau_p() const;
   std::uint64_t solves() const { return solves_; }
+  std::uint64_t shots() const { return shots_; }  // column integrations in all solves so far
 
  private:
   std::size_t cell_of(real zeta) const;  // fluid cell [z_k, z_k+1) holding zeta (clamped)
@@ -99,7 +100,7 @@ class Wind {
   std::vector<real> applied_sum_;  // actual horizontal fluid force per cell, summed
   std::uint64_t applied_steps_ = 0;
   std::vector<real> column_volume_, bed_now_, bed_z_;
-  std::uint64_t steps_since_solve_ = 0, solves_ = 0;
+  std::uint64_t steps_since_solve_ = 0, solves_ = 0, shots_ = 0;
 };
 
 }  // namespace ripples

@@ -75,10 +75,11 @@ RIPPLES_HD inline real shoot(const FluidParams& p, const ColumnDrag& d, const re
 }  // namespace coupled_detail
 
 // Solves the coupled column on nodes z[0..n-1]; writes u, l and tau_f. `top` is the last node
-// with grains below it (tau_f is rho_f u_*^2 from there up). Returns the number of shots taken.
+// with grains below it (tau_f is rho_f u_*^2 from there up). `guess`: a bottom stress to start
+// from (the previous solution: the bracket then starts narrow). Returns the number of shots.
 RIPPLES_HD inline int solve_coupled_column(const FluidParams& p, real u_star, const ColumnDrag& d,
                                            const real* z, std::size_t n, std::size_t top, real* u,
-                                           real* l, real* tau_f) {
+                                           real* l, real* tau_f, real guess) {
   const real target = p.rho_f * u_star * u_star;
   const real scale = target > 0 ? target : real(1e-12);
   const real limit = 1e8 * scale;
@@ -86,18 +87,19 @@ RIPPLES_HD inline int solve_coupled_column(const FluidParams& p, real u_star, co
   auto mismatch = [&](real tau0) {
     return coupled_detail::shoot(p, d, z, top, tau0, limit, u, l, tau_f) - target;
   };
-  // Bracket the root: the mismatch grows with tau0.
-  real lo = target - scale, hi = target + scale;
+  // Bracket the root around the guess, widening geometrically: the mismatch grows with tau0.
+  const real step = 1e-3 * scale;
+  real lo = guess - step, hi = guess + step;
   real mlo = mismatch(lo), mhi = mismatch(hi);
   int shots = 2;
-  for (int e = 0; e < 200 && mlo > 0; ++e, ++shots) {
+  for (int e = 1; e < 200 && mlo > 0; ++e, ++shots) {
     hi = lo, mhi = mlo;
-    lo -= scale * std::ldexp(real(1), e);
+    lo -= step * std::ldexp(real(1), e);
     mlo = mismatch(lo);
   }
-  for (int e = 0; e < 200 && mhi < 0; ++e, ++shots) {
+  for (int e = 1; e < 200 && mhi < 0; ++e, ++shots) {
     lo = hi, mlo = mhi;
-    hi += scale * std::ldexp(real(1), e);
+    hi += step * std::ldexp(real(1), e);
     mhi = mismatch(hi);
   }
   // Illinois (regula falsi that halves the stale end's weight).
@@ -108,7 +110,7 @@ RIPPLES_HD inline int solve_coupled_column(const FluidParams& p, real u_star, co
     if (!(c > lo && c < hi)) c = real(0.5) * (lo + hi);
     const real mc = mismatch(c);
     root = c;
-    if (std::fabs(mc) <= 1e-10 * scale || hi - lo <= 1e-15 * (std::fabs(lo) + std::fabs(hi))) break;
+    if (std::fabs(mc) <= 1e-7 * scale || hi - lo <= 1e-15 * (std::fabs(lo) + std::fabs(hi))) break;
     if ((mc > 0) == (mhi > 0)) {
       hi = c, mhi = mc;
       if (side == 1) mlo *= real(0.5);

@@ -10,6 +10,7 @@ namespace ripples {
 
 namespace {
 const char* const kNames[] = {"u", "l", "tau_p", "tau_f", "phi"};
+constexpr real kPhiExtent = 100;  // [d] height of the volume fraction profile
 }
 
 WindRecorder::WindRecorder(const Config& cfg, const Simulation& sim, RunOutput& out) : cfg_(cfg), out_(out) {
@@ -30,7 +31,7 @@ WindRecorder::WindRecorder(const Config& cfg, const Simulation& sim, RunOutput& 
     out.write_attribute("u_star_m_per_s", p.u_star * ps.velocity_unit());
   }
   out.write_array("/profiles/z", w.z());
-  const auto nb = static_cast<std::size_t>(std::ceil(cfg.wind.z_uniform / phi_dz_));
+  const auto nb = static_cast<std::size_t>(std::ceil(std::min<real>(kPhiExtent, cfg.domain.height) / phi_dz_));
   std::vector<real> phi_z(nb);
   for (std::size_t k = 0; k < nb; ++k) phi_z[k] = (static_cast<real>(k) + 0.5) * phi_dz_;
   out.write_array("/profiles/phi_z", phi_z);

@@ -5,7 +5,7 @@
 //   /profiles/z (Nz)            fluid nodes, height above the local bed [d]
 //   /profiles/time (T)          sample times
 //   /profiles/{u, l, tau_p, tau_f} (T, Nz)  wind speed, mixing length, grain and fluid shear stress
-//   /profiles/phi_z (Nb), /profiles/phi (T, Nb)  grain volume fraction against z - Z(x)
+//   /profiles/phi_z (Nb), /profiles/phi (T, Nb)  grain volume fraction against z - Z(x), 0-100 d
 //   /profiles_mean/{u, l, tau_p, tau_f, phi}   their averages over the samples at t >= average_start
 //   /bed_elevation/x (Nc), /bed_elevation/time (T), /bed_elevation/Z (T, Nc)
 #pragma once
