@@ -187,7 +187,8 @@ TEST(WindTransport, FluxGrowsWithTheWind) {
 // KNOWN TO FAIL, so disabled (run it with --gtest_also_run_disabled_tests): issue 3 asks that
 // halving n_f and T_avg change q_s by less than its statistical error. Measured here (2026-12-14,
 // with the column 3 d deep and uniform to 60 d, the defaults then): q_s = 2.10 +- 0.16 with
-// n_f 10, T_avg 4, and 1.69 +- 0.11 with 5 and 2: 2.0 sigma.
+// n_f 10, T_avg 4, and 1.69 +- 0.11 with 5 and 2: 2.0 sigma. With the final grid (1.5 d, 20 d):
+// 1.71 +- 0.12 against 1.97 +- 0.04, again 2.0 sigma (it passed, by a hair, the other way round).
 // On the default case (2,000 grains) T_avg = 2 and 4 agreed (2.38 +- 0.08, 2.39 +- 0.05) but 0.5,
 // 1 and 8 did not (docs/wind.md). The time-averaged coupling is not converged in T_avg at this
 // size; see the note on issue 3.
