@@ -24,6 +24,14 @@ bench: build
 	@bash scripts/install-deps.sh bench
 	bash bench/run_bed45k.sh $(BUILD)
 
+# Opt-in validation runs (minutes; not part of make test). Today: the coupling-numerics check of
+# issue 3, which is known to fail (docs/wind.md), and the ParaView check if pvpython is installed.
+validate: build
+	./$(BUILD)/tests/test_wind_transport --gtest_also_run_disabled_tests --gtest_filter='*DISABLED*'
+	@if command -v pvpython >/dev/null; then ./$(BUILD)/src/ripples run --output out-validate --duration 2 \
+	  && pvpython --force-offscreen-rendering scripts/check_paraview.py out-validate/run.xdmf; \
+	  else echo "pvpython not found: skipping the ParaView check (apt-get install paraview python3-paraview)"; fi
+
 format:
 	cmake --build $(BUILD) --target format
 
