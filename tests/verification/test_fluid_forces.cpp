@@ -113,3 +113,30 @@ TEST(WindDrag, GrainAtRestReachesTheWindSpeedOnTheDragTimeScale) {
   EXPECT_GT(sim.grains().vx[0], 0.6 * u40);
   EXPECT_LT(sim.grains().vx[0], u40);
 }
+
+TEST(WindDrag, RampedWindStartsFromStillAirWithAMovingGrain) {
+  // At t = 0 a ramped wind has u_* = 0 while a grain already moves: the column must still be
+  // solved to its root (the grain drags the air forward and the stress reaching the top is 0),
+  // not stop at a runaway bracket (review finding: the stress scale was rho_f u_*^2 = 0).
+  WindConfig w;
+  w.u_star = 6;
+  w.ramp_time = 5;
+  w.bed_following = false;
+  SimParams p = tall_box(200);
+  p.lx = 20;
+  p.gravity = 0;
+  Grains g;
+  g.add(1.0, 5, 20, 5, 0);
+  Simulation sim(std::move(g), p);
+  ASSERT_NO_THROW(sim.enable_wind(w, 1, 0));
+  const Wind& wind = *sim.wind();
+  EXPECT_EQ(wind.current_u_star(), 0);
+  // tau_f at the top equals the imposed rho_f u_*^2 = 0, to the solver's tolerance (1e-7 of the
+  // stress scale, here the grain's drag over the area).
+  const real drag_scale = 0.0382 * 5 * 5 / 20;  // ~ (pi/8) rho_f C_d |v| v / L_x, an upper bound
+  EXPECT_LT(std::fabs(wind.tau_f().back()), 1e-6 * drag_scale);
+  // The air below the grain is dragged forward: u > 0 there.
+  EXPECT_GT(wind.u()[150], 0);
+  ASSERT_NO_THROW(sim.run_steps(2000));
+  EXPECT_GT(wind.current_u_star(), 0);
+}

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "ripples/physics/bed_elevation.hpp"
 #include "ripples/physics/coupled_column.hpp"
@@ -27,14 +30,19 @@ WindParams make_wind_params(const WindConfig& w) {
 }
 
 Wind::Wind(const WindConfig& cfg, real lx, real height, real phi_b, real bed_surface, real dt,
-           real gravity, const Grains& g)
-    : cfg_(cfg), params_(make_wind_params(cfg)), lx_(lx), phi_b_(phi_b), dt_(dt), gravity_(gravity) {
+           real gravity, const Grains& g, real t_on)
+    : cfg_(cfg), params_(make_wind_params(cfg)), lx_(lx), phi_b_(phi_b), dt_(dt), gravity_(gravity), t_on_(t_on) {
   fluid_ = {params_.rho_f(), params_.nu(), cfg.kappa, cfg.mixing_length_rc, cfg.mixing_length_seed};
   drag_ = {params_.rho_f(), params_.nu()};
   weight_ = std::min<real>(1, static_cast<real>(cfg.solve_every) * dt / cfg.averaging_time);
   z_bottom_ = std::max<real>(0, bed_surface - cfg.column_depth);
   const real span = height - z_bottom_;
-  const std::size_t n = fluid_grid_size(cfg.dz, cfg.z_uniform, cfg.stretch, span);
+  const std::size_t n = span > 0 ? fluid_grid_size(cfg.dz, cfg.z_uniform, cfg.stretch, span) : 0;
+  if (n < 3)
+    throw std::runtime_error(fmt::format(
+        "wind: the fluid column from z = {} d (wind.column_depth = {} below the bed surface at {} d) "
+        "to domain.height = {} d has room for {} grid nodes; it needs at least 3 (wind.dz = {})",
+        z_bottom_, cfg.column_depth, bed_surface, height, n, cfg.dz));
   z_.resize(n);
   fill_fluid_grid(cfg.dz, cfg.z_uniform, cfg.stretch, span, z_.data(), n);
   n_uniform_ = std::min(n - 1, fluid_grid_uniform_nodes(cfg.dz, cfg.z_uniform, cfg.stretch, span));
@@ -47,13 +55,19 @@ Wind::Wind(const WindConfig& cfg, real lx, real height, real phi_b, real bed_sur
   bed_now_.assign(ncol, 0);
   bed_z_.assign(ncol, 0);
   measure_bed(g, true);
-  u_star_now_ = u_star_at(0);
+  u_star_now_ = u_star_at(t_on);
   // Start-up: the grains as they are, the drag linearised about the current profile; repeated,
   // this is Newton's method on the coupled column.
   for (int it = 0; it < kStartIterations; ++it) {
     sample_all(g, 1);
     solve();
   }
+}
+
+void Wind::discard_samples() {
+  for (auto* v : {&slope_sum_, &intercept_sum_, &volume_sum_, &applied_sum_}) std::fill(v->begin(), v->end(), 0);
+  steps_since_solve_ = 0;
+  applied_steps_ = 0;
 }
 
 void Wind::set_u_star(real u_star) {
@@ -78,8 +92,9 @@ std::vector<real> Wind::measured_tau_p() const {
 }
 
 real Wind::u_star_at(real t) const {
-  if (cfg_.ramp_time <= 0 || t >= cfg_.ramp_time) return params_.u_star;
-  return params_.u_star * t / cfg_.ramp_time;
+  const real since = t - t_on_;
+  if (cfg_.ramp_time <= 0 || since >= cfg_.ramp_time) return params_.u_star;
+  return params_.u_star * std::max<real>(since, 0) / cfg_.ramp_time;
 }
 
 std::size_t Wind::cell_of(real zeta) const {
@@ -112,12 +127,15 @@ Force2 Wind::fluid_force(const Grains& g, std::size_t i, real* slope, real* inte
   // below the column). That is the velocity at its centre to O(d^2 u''), and it makes the
   // linearised drag binned per cell below exactly the drag the coupled solve integrates.
   const std::size_t k0 = cell_of(zeta - r), k1 = cell_of(zeta + r);
-  real u = 0, dtau = 0;
+  real u = 0, dtau = 0, inside = 0;
   for (std::size_t k = k0; k <= k1; ++k) {
     const real part = sphere_slab_volume(zeta, r, z_[k], z_[k + 1]);
     u += part * real(0.5) * (u_[k] + u_[k + 1]);
     dtau += part * dtau_f_[k];
+    inside += part;
   }
+  // The part above the top node sees the wind there (the part below the column, none).
+  u += std::max<real>(0, vol - inside - sphere_slab_volume(zeta, r, zeta - r, z_bottom_)) * u_.back();
   u /= vol;
   const real dux = u - g.vx[i], duz = -g.vz[i];
   const Force2 drag = drag_force(drag_, dia, dux, duz);
@@ -199,8 +217,14 @@ void Wind::solve() {
   const std::size_t n = z_.size();
   const ColumnDrag drag{slope_avg_.data(), intercept_avg_.data(), phi_avg_.data(), lx_ * 1};
   const real guess = solves_ > 0 ? tau_f_[0] : fluid_.rho_f * u_star_now_ * u_star_now_;
-  shots_ += static_cast<std::uint64_t>(solve_coupled_column(fluid_, u_star_now_, drag, z_.data(), n, top_cell_ + 1,
-                                                            u_.data(), l_.data(), tau_f_.data(), guess));
+  const int shots = solve_coupled_column(fluid_, u_star_now_, drag, z_.data(), n, top_cell_ + 1, u_.data(),
+                                         l_.data(), tau_f_.data(), guess);
+  if (shots < 0)
+    throw std::runtime_error(fmt::format(
+        "wind: the fluid column did not converge (solve {}, u_* = {} sqrt(g d), {} shots); the grains' "
+        "drag may be non-finite (a numerical fault upstream) or the grid too coarse",
+        solves_ + 1, u_star_now_, -shots));
+  shots_ += static_cast<std::uint64_t>(shots);
   // tau_p = rho_f u_*^2 - tau_f: the force on the grains above, drag and Archimedes, per area.
   const real tau0 = fluid_.rho_f * u_star_now_ * u_star_now_;
   for (std::size_t k = 0; k < n; ++k) tau_p_[k] = tau0 - tau_f_[k];

@@ -37,8 +37,12 @@ class Wind {
   // phi_b: bed volume fraction for Z(x); bed_surface: height of the initial bed surface (the
   // column starts cfg.column_depth below it, inside the bed: grains deeper than that see no
   // wind); dt: the DEM time step; gravity: g (buoyancy rho_f g).
+  // t_on: the time the wind is switched on (the ramp starts there). Throws std::runtime_error if
+  // the box leaves no room for the column above its bottom.
   Wind(const WindConfig& cfg, real lx, real height, real phi_b, real bed_surface, real dt,
-       real gravity, const Grains& g);
+       real gravity, const Grains& g, real t_on = 0);
+  // Forgets the samples taken so far (the forces evaluated when the wind is switched on).
+  void discard_samples();
 
   real u_star_at(real t) const;  // with the ramp
   // Adds the fluid forces to the free grains and samples the grain-borne stress.
@@ -88,7 +92,7 @@ class Wind {
   WindParams params_;
   FluidParams fluid_;
   DragParams drag_;
-  real lx_, phi_b_, dt_, gravity_, weight_;
+  real lx_, phi_b_, dt_, gravity_, weight_, t_on_;
   real u_star_now_ = 0;
   std::size_t n_uniform_ = 0;  // nodes of the uniform part of the grid
   std::vector<real> z_, u_, l_, tau_p_, tau_f_, dtau_f_;

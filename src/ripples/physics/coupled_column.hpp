@@ -76,14 +76,21 @@ RIPPLES_HD inline real shoot(const FluidParams& p, const ColumnDrag& d, const re
 
 // Solves the coupled column on nodes z[0..n-1]; writes u, l and tau_f. `top` is the last node
 // with grains below it (tau_f is rho_f u_*^2 from there up). `guess`: a bottom stress to start
-// from (the previous solution: the bracket then starts narrow). Returns the number of shots.
+// from (the previous solution: the bracket then starts narrow). Returns the number of shots, or
+// minus it when no root was found (no bracket, or no convergence): the profile is then not valid.
 RIPPLES_HD inline int solve_coupled_column(const FluidParams& p, real u_star, const ColumnDrag& d,
                                            const real* z, std::size_t n, std::size_t top, real* u,
                                            real* l, real* tau_f, real guess) {
   const real target = p.rho_f * u_star * u_star;
-  const real scale = target > 0 ? target : real(1e-12);
-  const real limit = 1e8 * scale;
+  // The stress scale: the imposed stress, or the grains' drag when that is larger (u_* = 0 with
+  // moving grains), or the guess; never zero.
   if (top >= n) top = n - 1;
+  real drag_scale = 0;
+  for (std::size_t k = 0; k < top; ++k) drag_scale += std::fabs(d.intercept[k]) / d.area;
+  if (!(guess == guess) || std::fabs(guess) > real(1e30)) guess = target;  // NaN or runaway
+  real scale = std::fmax(std::fmax(target, drag_scale), std::fabs(guess));
+  if (!(scale > 0)) scale = real(1e-12);
+  const real limit = 1e8 * scale;
   auto mismatch = [&](real tau0) {
     return coupled_detail::shoot(p, d, z, top, tau0, limit, u, l, tau_f) - target;
   };
@@ -102,15 +109,20 @@ RIPPLES_HD inline int solve_coupled_column(const FluidParams& p, real u_star, co
     hi += step * std::ldexp(real(1), e);
     mhi = mismatch(hi);
   }
+  if (mlo > 0 || mhi < 0 || !(mlo == mlo) || !(mhi == mhi)) return -shots;  // no bracket
   // Illinois (regula falsi that halves the stale end's weight).
   real root = mlo == 0 ? lo : hi;
+  bool converged = mlo == 0 || mhi == 0;
   int side = 0;
   for (int it = 0; it < 200 && mlo != 0 && mhi != 0; ++it, ++shots) {
     real c = (lo * mhi - hi * mlo) / (mhi - mlo);
     if (!(c > lo && c < hi)) c = real(0.5) * (lo + hi);
     const real mc = mismatch(c);
     root = c;
-    if (std::fabs(mc) <= 1e-7 * scale || hi - lo <= 1e-15 * (std::fabs(lo) + std::fabs(hi))) break;
+    if (std::fabs(mc) <= 1e-7 * scale || hi - lo <= 1e-15 * (std::fabs(lo) + std::fabs(hi))) {
+      converged = true;
+      break;
+    }
     if ((mc > 0) == (mhi > 0)) {
       hi = c, mhi = mc;
       if (side == 1) mlo *= real(0.5);
@@ -123,7 +135,7 @@ RIPPLES_HD inline int solve_coupled_column(const FluidParams& p, real u_star, co
   }
   // The profile of the root, over the whole column: no grains above `top`.
   coupled_detail::shoot(p, d, z, n - 1, root, real(1e300), u, l, tau_f);
-  return shots;
+  return converged && tau_f[n - 1] == tau_f[n - 1] ? shots : -shots;
 }
 
 }  // namespace ripples

@@ -97,8 +97,9 @@ void Simulation::compute_forces(real spring_dt) {
 }
 
 void Simulation::enable_wind(const WindConfig& cfg, real phi_b, real bed_surface) {
-  wind_ = std::make_unique<Wind>(cfg, p_.lx, p_.height, phi_b, bed_surface, p_.dt, p_.gravity, g_);
+  wind_ = std::make_unique<Wind>(cfg, p_.lx, p_.height, phi_b, bed_surface, p_.dt, p_.gravity, g_, time_);
   compute_forces(0);
+  wind_->discard_samples();  // the forces of the initial state are not a step
 }
 
 void Simulation::step() {
