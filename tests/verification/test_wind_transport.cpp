@@ -203,3 +203,32 @@ TEST(WindTransport, DISABLED_FluxDoesNotDependOnTheCouplingNumerics) {
   // Less than its statistical error: 2 sigma of the difference of two independent estimates.
   EXPECT_LT(std::fabs(q6_fine.mean() - q6.mean()), 2 * std::hypot(q6.error(), q6_fine.error()));
 }
+
+TEST(WindTransport, DefaultCaseFluxDoesNotDependOnTheCouplingNumerics) {
+  // The default case (2,000 grains over 150 d, u* = 6), where transport starts by itself: q_s
+  // over t = 40-90 with the defaults (n_f 10, T_avg 4) and with both halved (5, 2).
+  const Config base;
+  static const Bed bed = pour_bed(base, nullptr, nullptr);
+  auto flux = [&](std::uint64_t n_f, real t_avg) {
+    Config cfg = base;
+    cfg.wind.solve_every = n_f;
+    cfg.wind.averaging_time = t_avg;
+    const BedMeasure m = initial_bed_measure(cfg, bed.grains);
+    Simulation sim(bed.grains, make_sim_params(cfg, bed.grains), bed.springs);
+    sim.enable_wind(cfg.wind, m.phi_b, m.surface);
+    while (sim.time() < 40) sim.step();
+    Series s;
+    while (sim.time() < 90) {
+      const real next = sim.time() + 0.5;
+      while (sim.time() < next) sim.step();
+      s.q.push_back(sediment_flux(sim.grains(), cfg.domain.lx, m.phi_b));
+    }
+    return s;
+  };
+  const Series dflt = flux(10, 4), halved = flux(5, 2);
+  std::printf("default case: q_s = %.4g +- %.2g (n_f 10, T_avg 4), %.4g +- %.2g (5, 2)\n", dflt.mean(),
+              dflt.error(), halved.mean(), halved.error());
+  // Less than its statistical error: 2 sigma of the difference of two independent estimates.
+  EXPECT_LT(std::fabs(halved.mean() - dflt.mean()), 2 * std::hypot(dflt.error(), halved.error()));
+  EXPECT_GT(dflt.mean(), 1);  // and there is transport to compare
+}
