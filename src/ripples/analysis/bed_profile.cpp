@@ -8,18 +8,8 @@ namespace ripples {
 Profile volume_fraction_profile(const Grains& g, real lx, real dz, real zmax, bool include_fixed) {
   Profile p;
   p.dz = dz;
-  const auto nbins = static_cast<std::size_t>(std::ceil(zmax / dz));
-  p.phi.assign(nbins, 0);
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    if (g.fixed[i] && !include_fixed) continue;
-    const real zc = g.z[i], r = g.radius[i];
-    const auto k0 = static_cast<std::ptrdiff_t>(std::floor((zc - r) / dz));
-    const auto k1 = static_cast<std::ptrdiff_t>(std::floor((zc + r) / dz));
-    for (std::ptrdiff_t k = std::max<std::ptrdiff_t>(k0, 0);
-         k <= k1 && k < static_cast<std::ptrdiff_t>(nbins); ++k)
-      p.phi[k] += sphere_slab_volume(zc, r, k * dz, (k + 1) * dz);
-  }
-  for (auto& v : p.phi) v /= lx * 1 * dz;
+  p.phi.assign(static_cast<std::size_t>(std::ceil(zmax / dz)), 0);
+  accumulate_volume_fraction(g, lx, dz, include_fixed, [&](std::size_t i) { return g.z[i]; }, p.phi);
   return p;
 }
 

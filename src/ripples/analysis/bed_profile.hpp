@@ -5,6 +5,8 @@
 // the bin volume L_x * 1 d * dz (the box is one grain diameter thick in y, MODEL.md "Domain").
 #pragma once
 
+#include <cmath>
+#include <cstddef>
 #include <vector>
 
 #include "ripples/core/grains.hpp"
@@ -18,6 +20,24 @@ struct Profile {
   std::vector<real> phi;  // phi[k] over [k dz, (k+1) dz)
   real z_centre(std::size_t k) const { return (static_cast<real>(k) + real(0.5)) * dz; }
 };
+
+// Adds each grain's slab volumes to phi (bins of height dz from 0) and divides by the bin volume
+// L_x * 1 d * dz. height(i) is grain i's centre height in the profile's coordinate (z, or z - Z(x)
+// for a bed-following profile). phi must be zeroed by the caller.
+template <class Height>
+void accumulate_volume_fraction(const Grains& g, real lx, real dz, bool include_fixed, Height height,
+                                std::vector<real>& phi) {
+  const auto nbins = static_cast<std::ptrdiff_t>(phi.size());
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (g.fixed[i] && !include_fixed) continue;
+    const real zc = height(i), r = g.radius[i];
+    const auto k0 = static_cast<std::ptrdiff_t>(std::floor((zc - r) / dz));
+    const auto k1 = static_cast<std::ptrdiff_t>(std::floor((zc + r) / dz));
+    for (std::ptrdiff_t k = k0 > 0 ? k0 : 0; k <= k1 && k < nbins; ++k)
+      phi[k] += sphere_slab_volume(zc, r, k * dz, (k + 1) * dz);
+  }
+  for (auto& v : phi) v /= lx * 1 * dz;
+}
 
 // include_fixed: count the glued floor grains too.
 Profile volume_fraction_profile(const Grains& g, real lx, real dz, real zmax, bool include_fixed);

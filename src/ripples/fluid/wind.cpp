@@ -31,7 +31,7 @@ WindParams make_wind_params(const WindConfig& w) {
 
 Wind::Wind(const WindConfig& cfg, real lx, real height, real phi_b, real bed_surface, real dt,
            real gravity, const Grains& g, real t_on)
-    : cfg_(cfg), params_(make_wind_params(cfg)), lx_(lx), phi_b_(phi_b), dt_(dt), gravity_(gravity), t_on_(t_on) {
+    : cfg_(cfg), params_(make_wind_params(cfg)), lx_(lx), phi_b_(phi_b), gravity_(gravity), t_on_(t_on) {
   fluid_ = {params_.rho_f(), params_.nu(), cfg.kappa, cfg.mixing_length_rc, cfg.mixing_length_seed};
   drag_ = {params_.rho_f(), params_.nu()};
   weight_ = std::min<real>(1, static_cast<real>(cfg.solve_every) * dt / cfg.averaging_time);
@@ -105,13 +105,6 @@ std::size_t Wind::cell_of(real zeta) const {
   return static_cast<std::size_t>(std::upper_bound(z_.begin(), z_.end(), zeta) - z_.begin()) - 1;
 }
 
-real Wind::fluid_velocity(real zeta) const {
-  if (zeta <= z_bottom_) return 0;  // inside the bed, below the column
-  const std::size_t k = cell_of(zeta);
-  const real w = std::clamp<real>((zeta - z_[k]) / (z_[k + 1] - z_[k]), 0, 1);
-  return (1 - w) * u_[k] + w * u_[k + 1];
-}
-
 Force2 Wind::fluid_force(const Grains& g, std::size_t i, real* slope, real* intercept, real* volume,
                          real* applied) const {
   const real r = g.radius[i], dia = 2 * r;
@@ -127,9 +120,14 @@ Force2 Wind::fluid_force(const Grains& g, std::size_t i, real* slope, real* inte
   // below the column). That is the velocity at its centre to O(d^2 u''), and it makes the
   // linearised drag binned per cell below exactly the drag the coupled solve integrates.
   const std::size_t k0 = cell_of(zeta - r), k1 = cell_of(zeta + r);
+  // The slab volumes are needed twice (here and for the binning below): kept for up to
+  // kMaxCachedCells cells, recomputed beyond (only with a grid much finer than the grains).
+  real parts[kMaxCachedCells];
+  const bool cached = k1 - k0 < kMaxCachedCells;
   real u = 0, dtau = 0, inside = 0;
   for (std::size_t k = k0; k <= k1; ++k) {
     const real part = sphere_slab_volume(zeta, r, z_[k], z_[k + 1]);
+    if (cached) parts[k - k0] = part;
     u += part * real(0.5) * (u_[k] + u_[k + 1]);
     dtau += part * dtau_f_[k];
     inside += part;
@@ -143,7 +141,7 @@ Force2 Wind::fluid_force(const Grains& g, std::size_t i, real* slope, real* inte
   const real fx = drag.x + dtau;
   const real s = drag_force_slope(drag_, dia, dux, duz), b = drag.x - s * u;
   for (std::size_t k = k0; k <= k1; ++k) {
-    const real part = sphere_slab_volume(zeta, r, z_[k], z_[k + 1]);
+    const real part = cached ? parts[k - k0] : sphere_slab_volume(zeta, r, z_[k], z_[k + 1]);
     const real f = part / vol;
     slope[k] += f * s;
     intercept[k] += f * b;

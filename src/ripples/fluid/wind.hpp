@@ -73,7 +73,6 @@ class Wind {
 
  private:
   std::size_t cell_of(real zeta) const;  // fluid cell [z_k, z_k+1) holding zeta (clamped)
-  real fluid_velocity(real zeta) const;
   // Fluid force on free grain i (drag, Archimedes). Bins its linearised horizontal drag
   // (slope S, intercept B) and its volume over the cells it spans, in proportion to its volume
   // in each (the coupled solve, physics/coupled_column.hpp, needs them).
@@ -85,6 +84,7 @@ class Wind {
   void fold(real w);
   void measure_bed(const Grains& g, bool first);
   static constexpr int kStartIterations = 6;  // Newton iterations of the start-up solve
+  static constexpr std::size_t kMaxCachedCells = 64;  // slab volumes kept per grain in fluid_force
   real z_bottom_ = 0;
   void solve();
 
@@ -92,7 +92,7 @@ class Wind {
   WindParams params_;
   FluidParams fluid_;
   DragParams drag_;
-  real lx_, phi_b_, dt_, gravity_, weight_, t_on_;
+  real lx_, phi_b_, gravity_, weight_, t_on_;
   real u_star_now_ = 0;
   std::size_t n_uniform_ = 0;  // nodes of the uniform part of the grid
   std::vector<real> z_, u_, l_, tau_p_, tau_f_, dtau_f_;

@@ -114,14 +114,17 @@ void Simulation::step() {
   if (wind_) wind_->end_step(g_, time_);
 }
 
+real Simulation::kinetic_energy_of(std::size_t i) const {
+  const real m = 1 / g_.inv_mass[i], inertia = 1 / g_.inv_inertia[i];
+  return 0.5 * m * (g_.vx[i] * g_.vx[i] + g_.vz[i] * g_.vz[i]) + 0.5 * inertia * g_.omega[i] * g_.omega[i];
+}
+
 Energy Simulation::energy() const {
   Energy e;
   for (std::size_t i = 0; i < g_.size(); ++i) {
     if (g_.fixed[i]) continue;
-    const real m = 1 / g_.inv_mass[i], inertia = 1 / g_.inv_inertia[i];
-    e.kinetic += 0.5 * m * (g_.vx[i] * g_.vx[i] + g_.vz[i] * g_.vz[i]) +
-                 0.5 * inertia * g_.omega[i] * g_.omega[i];
-    e.potential += m * p_.gravity * g_.z[i];
+    e.kinetic += kinetic_energy_of(i);
+    e.potential += (1 / g_.inv_mass[i]) * p_.gravity * g_.z[i];
   }
   const auto& start = nl_.start();
   const auto& partner = nl_.partner();
@@ -144,9 +147,7 @@ real Simulation::kinetic_energy_per_free_grain() const {
   std::size_t n = 0;
   for (std::size_t i = 0; i < g_.size(); ++i) {
     if (g_.fixed[i]) continue;
-    const real m = 1 / g_.inv_mass[i], inertia = 1 / g_.inv_inertia[i];
-    ke += 0.5 * m * (g_.vx[i] * g_.vx[i] + g_.vz[i] * g_.vz[i]) +
-          0.5 * inertia * g_.omega[i] * g_.omega[i];
+    ke += kinetic_energy_of(i);
     ++n;
   }
   return n ? ke / static_cast<real>(n) : 0;

@@ -72,6 +72,7 @@ class Simulation {
 
  private:
   void compute_forces(real spring_dt);
+  real kinetic_energy_of(std::size_t i) const;  // free grain i, translation and rotation
   void import_springs(const ContactSprings& springs);
 
   Grains g_;

@@ -48,19 +48,12 @@ WindRecorder::WindRecorder(const Config& cfg, const Simulation& sim, RunOutput& 
 void WindRecorder::volume_fraction(const Simulation& sim) {
   // Exact slab volumes of each sphere, in the bed-following coordinate z - Z(x).
   const Grains& g = sim.grains();
-  const Wind& w = *sim.wind();
+  const std::vector<real>& bed = sim.wind()->bed_elevation();
   std::fill(phi_.begin(), phi_.end(), 0);
-  const auto nb = static_cast<std::ptrdiff_t>(phi_.size());
-  const std::size_t nc = w.bed_elevation().size();
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    const real zc = g.z[i] - bed_elevation_at(w.bed_elevation().data(), nc, cfg_.domain.lx, g.x[i]);
-    const real r = g.radius[i];
-    const auto k0 = static_cast<std::ptrdiff_t>(std::floor((zc - r) / phi_dz_));
-    const auto k1 = static_cast<std::ptrdiff_t>(std::floor((zc + r) / phi_dz_));
-    for (std::ptrdiff_t k = std::max<std::ptrdiff_t>(k0, 0); k <= k1 && k < nb; ++k)
-      phi_[k] += sphere_slab_volume(zc, r, k * phi_dz_, (k + 1) * phi_dz_);
-  }
-  for (auto& v : phi_) v /= cfg_.domain.lx * 1 * phi_dz_;
+  accumulate_volume_fraction(
+      g, cfg_.domain.lx, phi_dz_, true,
+      [&](std::size_t i) { return g.z[i] - bed_elevation_at(bed.data(), bed.size(), cfg_.domain.lx, g.x[i]); },
+      phi_);
 }
 
 void WindRecorder::sample(const Simulation& sim) {
