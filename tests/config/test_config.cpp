@@ -78,7 +78,17 @@ const std::vector<std::string> kAllKeys = {"domain.lx",
                                            "output.track",
                                            "output.track_interval",
                                            "output.profile_interval",
-                                           "output.average_start"};
+                                           "output.average_start",
+                                           "diagnostics.enabled",
+                                           "diagnostics.every",
+                                           "diagnostics.dz",
+                                           "diagnostics.level_min",
+                                           "diagnostics.level_max",
+                                           "diagnostics.level_step",
+                                           "diagnostics.upper_altitude",
+                                           "diagnostics.reptation_height",
+                                           "diagnostics.collision_speed",
+                                           "diagnostics.block_time"};
 const std::vector<std::string> kGrainKeys = {"diameter", "x", "z", "vx", "vz", "omega", "fixed"};
 
 Config parse(const std::string& text) {
@@ -189,6 +199,16 @@ void expect_same(const Config& a, const Config& b) {
   EXPECT_EQ(a.output.track_interval, b.output.track_interval);
   EXPECT_EQ(a.output.profile_interval, b.output.profile_interval);
   EXPECT_EQ(a.output.average_start, b.output.average_start);
+  EXPECT_EQ(a.diagnostics.enabled, b.diagnostics.enabled);
+  EXPECT_EQ(a.diagnostics.every, b.diagnostics.every);
+  EXPECT_EQ(a.diagnostics.dz, b.diagnostics.dz);
+  EXPECT_EQ(a.diagnostics.level_min, b.diagnostics.level_min);
+  EXPECT_EQ(a.diagnostics.level_max, b.diagnostics.level_max);
+  EXPECT_EQ(a.diagnostics.level_step, b.diagnostics.level_step);
+  EXPECT_EQ(a.diagnostics.upper_altitude, b.diagnostics.upper_altitude);
+  EXPECT_EQ(a.diagnostics.reptation_height, b.diagnostics.reptation_height);
+  EXPECT_EQ(a.diagnostics.collision_speed, b.diagnostics.collision_speed);
+  EXPECT_EQ(a.diagnostics.block_time, b.diagnostics.block_time);
 }
 
 // "section.key" -> value text of the key lines of a to_toml output, outside [[bed.grain]].
@@ -237,6 +257,7 @@ Config every_key_changed() {
   c.output.track_interval = 0.02;
   c.output.profile_interval = 0.25;
   c.output.average_start = 30;
+  c.diagnostics = {false, 7, 0.3, -2.5, 10.5, 0.25, 6, 2.5, 0.2, 3};
   // The wind is off, so that all three forcings (and u_threshold) may differ from their defaults
   // at once; a preset fixes density_ratio and reynolds to its own values.
   const WindConfig earth = parse("[wind]\npreset = \"earth\"\n").wind;

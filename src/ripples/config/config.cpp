@@ -261,6 +261,23 @@ void fields(V& v, S& s) {
           {non_negative, "sqrt(d/g)", "time-averaged profiles from this time on"});
 }
 
+template <class V, Is<DiagnosticsConfig> S>
+void fields(V& v, S& s) {
+  v.field("enabled", s.enabled, {any, "-", "record the transport diagnostics (with the wind)"});
+  v.field("every", s.every, {at_least(1), "-", "DEM steps between two diagnostic samples"});
+  v.field("dz", s.dz, {positive, "d", "bin height of the vertical profiles"});
+  v.field("level_min", s.level_min, {any, "d", "lowest hop level, from the initial bed surface"});
+  v.field("level_max", s.level_max, {any, "d", "highest hop level, from the initial bed surface"});
+  v.field("level_step", s.level_step, {positive, "d", "spacing of the hop levels"});
+  v.field("upper_altitude", s.upper_altitude,
+          {positive, "d", "altitude above the bed of the upper-layer hop length distribution"});
+  v.field("reptation_height", s.reptation_height,
+          {positive, "d", "hop height below which a hop is reptation, above which saltation"});
+  v.field("collision_speed", s.collision_speed,
+          {non_negative, "sqrt(g d)", "approach speed above which a new contact counts as a collision"});
+  v.field("block_time", s.block_time, {positive, "sqrt(d/g)", "block length of averages and error bars"});
+}
+
 template <class V, Is<Config> S>
 void fields(V& v, S& s) {
   v.section("domain", s.domain);
@@ -271,6 +288,7 @@ void fields(V& v, S& s) {
   v.section("bed", s.bed);
   v.section("wind", s.wind);
   v.section("output", s.output);
+  v.section("diagnostics", s.diagnostics);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -1004,6 +1022,15 @@ Config load_config_file(const std::string& path) {
   return parse_config(text, path, parent.empty() ? "." : parent.string());
 }
 
+void check_diagnostics(const DiagnosticsConfig& d) {
+  if (!(d.level_max >= d.level_min))
+    fail("diagnostics.level_max = {} is below diagnostics.level_min = {}", d.level_max, d.level_min);
+  const double levels = (d.level_max - d.level_min) / d.level_step + 1;
+  if (levels > 1000)
+    fail("diagnostics: {:.0f} hop levels from level_min = {} to level_max = {} every level_step = {} "
+         "(at most 1000)", levels, d.level_min, d.level_max, d.level_step);
+}
+
 void validate(const Config& cfg) {
   RangeChecker ranges("");
   fields(ranges, cfg);
@@ -1016,6 +1043,7 @@ void validate(const Config& cfg) {
   check_preset(cfg.wind);
   check_wind(cfg.wind);
   check_track(cfg.output);
+  check_diagnostics(cfg.diagnostics);
 }
 
 std::string to_toml(const Config& cfg) {

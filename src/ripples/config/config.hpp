@@ -114,6 +114,22 @@ struct OutputConfig {
   real average_start = 50;           // [sqrt(d/g)] time-averaged profiles from this time on
 };
 
+// Transport diagnostics (MODEL.md "What users measure"), recorded when the wind blows.
+// Heights are absolute (horizontal control volumes); hop levels are offsets from the initial bed
+// surface, and the analysis picks the level at the maximum of phi(z) as the bed (docs/transport.md).
+struct DiagnosticsConfig {
+  bool enabled = true;
+  std::uint64_t every = 5;          // DEM steps between two samples (crossings, profiles)
+  real dz = 0.25;                   // [d] bin height of the profiles phi(z), volume fraction, P_coll
+  real level_min = -3;              // [d] lowest hop level, from the initial bed surface
+  real level_max = 12;              // [d] highest hop level
+  real level_step = 0.5;            // [d] spacing of the hop levels
+  real upper_altitude = 5;          // [d] above the bed: the upper-layer hop distribution psi_s
+  real reptation_height = 3;        // [d] hops lower than this are reptation, higher saltation
+  real collision_speed = 0.1;       // [sqrt(g d)] approach speed above which a new contact is a collision
+  real block_time = 5;              // [sqrt(d/g)] length of the blocks for averages and error bars
+};
+
 struct Config {
   DomainConfig domain;
   GrainSizeConfig grain_size;
@@ -123,6 +139,7 @@ struct Config {
   BedConfig bed;
   WindConfig wind;
   OutputConfig output;
+  DiagnosticsConfig diagnostics;
 };
 
 // Parses a TOML document. Throws ConfigError naming the key, the value and what is allowed for

@@ -17,7 +17,8 @@ namespace {
 // the j side as well. Returns this block's stats.
 ContactStats pair_block(std::size_t begin, std::size_t end, const Grains& g, const NeighborList& nl,
                         real* __restrict hist, const ContactParams& p, real lx, real dt,
-                        real* __restrict fx, real* __restrict fz, real* __restrict tq) {
+                        real* __restrict fx, real* __restrict fz, real* __restrict tq,
+                        std::vector<real>* collisions, real collision_speed) {
   ContactStats st;
   const std::uint32_t* __restrict start = nl.start().data();
   const std::uint32_t* __restrict partner = nl.partner().data();
@@ -44,6 +45,9 @@ ContactStats pair_block(std::size_t begin, std::size_t end, const Grains& g, con
       const PairGeometry geo = pair_geometry(dx, dz, dist, ri, r[j]);
       const RelativeVelocity rv =
           relative_velocity(geo.nx, geo.nz, vxi - vx[j], vzi - vz[j], ri, wi, r[j], w[j]);
+      // A contact that begins: its spring is zero (set when the pair was last apart).
+      if (collisions && hist[k] == 0 && -rv.vn > collision_speed)
+        collisions->push_back(z[j] + dz * (r[j] / rsum));
       const ContactForce f = contact_force(p, geo.overlap, rv.vn, rv.vt, hist[k], dt);
       hist[k] = f.xi;
       // F on i = fn n + ft t with t = (-n_z, n_x); -F on j. Both torques are r ft (see header).
@@ -77,6 +81,7 @@ int thread_count() {
 }  // namespace
 
 void ContactWorkspace::resize(std::size_t threads, std::size_t n) {
+  if (collisions.size() < threads) collisions.resize(threads);
   const std::size_t size = threads > 1 ? (threads - 1) * n : 0;
   if (fx.size() != size) {
     fx.assign(size, 0);
@@ -89,8 +94,12 @@ ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vecto
                                    const ContactParams& p, real lx, real dt, ContactWorkspace& ws) {
   const std::size_t n = g.size();
   const int nt = thread_count();
-  if (nt == 1 || static_cast<long>(n) < kParallelMinGrains)
-    return pair_block(0, n, g, nl, history.data(), p, lx, dt, g.fx.data(), g.fz.data(), g.torque.data());
+  const bool log = ws.collision_speed >= 0;
+  if (nt == 1 || static_cast<long>(n) < kParallelMinGrains) {
+    if (log && ws.collisions.empty()) ws.collisions.resize(1);
+    return pair_block(0, n, g, nl, history.data(), p, lx, dt, g.fx.data(), g.fz.data(), g.torque.data(),
+                      log ? &ws.collisions[0] : nullptr, ws.collision_speed);
+  }
   ws.resize(static_cast<std::size_t>(nt), n);
   std::size_t contacts = 0;
   real max_overlap = 0;
@@ -119,7 +128,9 @@ ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vecto
       std::fill(bt, bt + n, real(0));
     }
 #pragma omp barrier
-    const ContactStats st = pair_block(begin, end, g, nl, history.data(), p, lx, dt, bx, bz, bt);
+    const ContactStats st = pair_block(begin, end, g, nl, history.data(), p, lx, dt, bx, bz, bt,
+                                       log ? &ws.collisions[static_cast<std::size_t>(t)] : nullptr,
+                                       ws.collision_speed);
     contacts += st.contacts;
     max_overlap = std::fmax(max_overlap, st.max_overlap);
 #pragma omp barrier

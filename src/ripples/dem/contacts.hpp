@@ -19,9 +19,18 @@ struct ContactStats {
 // Per-thread force buffers for the threaded contact loop: thread 0 adds into the grain arrays,
 // thread t > 0 into its own buffer, and the buffers are summed in a fixed order afterwards, so the
 // result is deterministic for a given thread count. Sized once, reused every step.
+// It also holds the collision log: with collision_speed >= 0, every grain-grain contact that
+// begins (its tangential spring was zero: the pair was apart the step before) with a normal
+// approach speed above collision_speed appends the height of its contact point to the log of the
+// thread that found it. The log grows until its reader clears it (transport diagnostics, P_coll).
 struct ContactWorkspace {
   std::vector<real> fx, fz, torque;  // (threads - 1) * n each
+  real collision_speed = -1;         // < 0: no collision log
+  std::vector<std::vector<real>> collisions;  // per thread: contact-point heights [d]
   void resize(std::size_t threads, std::size_t n);
+  void clear_collisions() {
+    for (auto& c : collisions) c.clear();
+  }
 };
 
 // Grain-grain contacts over the half neighbour list; history[k] is the tangential spring of pair k.

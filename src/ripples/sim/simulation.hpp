@@ -64,6 +64,13 @@ class Simulation {
   const NeighborList& neighbors() const { return nl_; }
   const ContactStats& last_contacts() const { return stats_; }
 
+  // Collision log (transport diagnostics): from now on, grain-grain contacts that begin with a
+  // normal approach speed above min_speed are logged by the height of their contact point
+  // (ContactWorkspace). collisions() holds one list per thread; clear_collisions() empties them.
+  void log_collisions(real min_speed) { workspace_.collision_speed = min_speed; }
+  const std::vector<std::vector<real>>& collisions() const { return workspace_.collisions; }
+  void clear_collisions() { workspace_.clear_collisions(); }
+
   // The current contact history, by grain id (non-zero springs only).
   ContactSprings springs() const;
 

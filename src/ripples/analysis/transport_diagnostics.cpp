@@ -1,0 +1,178 @@
+#include "ripples/analysis/transport_diagnostics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "ripples/analysis/bed_profile.hpp"
+#include "ripples/core/box.hpp"
+
+namespace ripples {
+
+namespace {
+constexpr real kNaN = std::numeric_limits<real>::quiet_NaN();
+real volume_of(real radius) { return real(4) / 3 * std::numbers::pi_v<real> * radius * radius * radius; }
+}  // namespace
+
+std::vector<real> log_bin_edges(real lo, real hi, std::size_t bins) {
+  if (!(lo > 0 && hi > lo) || bins == 0) throw std::invalid_argument("log_bin_edges: need 0 < lo < hi and bins >= 1");
+  std::vector<real> e(bins + 1);
+  for (std::size_t k = 0; k <= bins; ++k)
+    e[k] = lo * std::pow(hi / lo, static_cast<real>(k) / static_cast<real>(bins));
+  return e;
+}
+
+TransportDiagnostics::TransportDiagnostics(const TransportDiagnosticsParams& p, const Grains& g) : p_(p) {
+  if (!(p.lx > 0 && p.phi_b > 0 && p.dz > 0 && p.z_max > 0 && p.level_step > 0 && p.levels >= 1))
+    throw std::invalid_argument("TransportDiagnostics: lx, phi_b, dz, z_max, level_step must be > 0, levels >= 1");
+  nz_ = static_cast<std::size_t>(std::ceil(p.z_max / p.dz));
+  length_edges_ = log_bin_edges(p.length_min, p.length_max, p.length_bins);
+  height_edges_ = log_bin_edges(p.height_min, p.height_max, p.height_bins);
+  inv_log_length_ = static_cast<real>(p.length_bins) / std::log(p.length_max / p.length_min);
+  inv_log_height_ = static_cast<real>(p.height_bins) / std::log(p.height_max / p.height_min);
+  const std::size_t n = g.size(), L = p.levels;
+  x_prev_ = g.x;
+  x_unwrapped_ = g.x;
+  below_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) below_[i] = static_cast<std::uint32_t>(levels_below(g.z[i]));
+  // Grains already above a level at the start are in no hop we saw begin.
+  x_up_.assign(n * L, kNaN);
+  apex_.assign(n * L, kNaN);
+  phi_.assign(nz_, 0);
+  flux_.assign(nz_, 0);
+  vf_.assign(nz_, 0);
+  vf_tmp_.assign(nz_, 0);
+  coll_.assign(nz_, 0);
+  psi_.assign(L * p.length_bins, 0);
+  hop_h_.assign(L * p.height_bins, 0);
+  short_.assign(L, 0);
+  ero_.assign(L * 2, 0);
+  dep_.assign(L * 2, 0);
+  hop_flux_.assign(L * 2, 0);
+  hops_.assign(L, 0);
+}
+
+std::size_t TransportDiagnostics::levels_below(real z) const {
+  const real k = std::floor((z - p_.level_min) / p_.level_step) + 1;
+  if (!(k > 0)) return 0;
+  return k >= static_cast<real>(p_.levels) ? p_.levels : static_cast<std::size_t>(k);
+}
+
+std::size_t TransportDiagnostics::log_bin(real v, real lo, real inv_log_step, std::size_t bins) {
+  const real b = std::floor(std::log(v / lo) * inv_log_step);
+  if (!(b >= 0)) return 0;
+  return b >= static_cast<real>(bins) ? bins - 1 : static_cast<std::size_t>(b);
+}
+
+void TransportDiagnostics::land(std::size_t i, std::size_t k, real volume, real xu) {
+  const std::size_t L = p_.levels;
+  const real x_up = x_up_[i * L + k];
+  x_up_[i * L + k] = kNaN;
+  if (x_up != x_up) return;  // no take-off seen
+  const real l = xu - x_up, h = apex_[i * L + k] - p_.level(k);
+  const std::size_t pop = h < p_.reptation_height ? kReptation : kSaltation;
+  ero_[k * 2 + pop] += volume;
+  dep_[k * 2 + pop] += volume;
+  hop_flux_[k * 2 + pop] += volume * l;
+  hops_[k] += 1;
+  if (l >= p_.length_min)
+    psi_[k * p_.length_bins + log_bin(std::min(l, p_.length_max * real(0.999999)), p_.length_min, inv_log_length_,
+                                      p_.length_bins)] += volume;
+  else
+    short_[k] += volume;
+  if (h >= p_.height_min) hop_h_[k * p_.height_bins + log_bin(h, p_.height_min, inv_log_height_, p_.height_bins)] += volume;
+}
+
+real TransportDiagnostics::sample(const Grains& g, real dt) {
+  const std::size_t n = g.size(), L = p_.levels;
+  if (n != x_prev_.size()) throw std::invalid_argument("TransportDiagnostics::sample: the number of grains changed");
+  const real inv_dz = 1 / p_.dz;
+  real q = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (g.fixed[i]) continue;
+    const real vol = volume_of(g.radius[i]);
+    // Profiles, by the centre's bin, weighted by the time this sample stands for.
+    const real zb = std::floor(g.z[i] * inv_dz);
+    if (zb >= 0 && zb < static_cast<real>(nz_)) {
+      const auto b = static_cast<std::size_t>(zb);
+      phi_[b] += vol * std::fmax(g.vz[i], 0) * dt;
+      flux_[b] += vol * g.vx[i] * dt;
+    }
+    q += vol * g.vx[i];
+    // Hops: the levels crossed since the last sample.
+    x_unwrapped_[i] += min_image(g.x[i] - x_prev_[i], p_.lx);
+    x_prev_[i] = g.x[i];
+    const real xu = x_unwrapped_[i], z = g.z[i];
+    const std::size_t before = below_[i], now = levels_below(z);
+    if (now > before) {
+      for (std::size_t k = before; k < now; ++k) x_up_[i * L + k] = xu, apex_[i * L + k] = z;
+    } else if (now < before) {
+      for (std::size_t k = now; k < before; ++k) land(i, k, vol, xu);
+    }
+    for (std::size_t k = 0; k < now; ++k) apex_[i * L + k] = std::fmax(apex_[i * L + k], z);
+    below_[i] = static_cast<std::uint32_t>(now);
+  }
+  std::fill(vf_tmp_.begin(), vf_tmp_.end(), 0);
+  accumulate_volume_fraction(g, p_.lx, p_.dz, true, [&](std::size_t i) { return g.z[i]; }, vf_tmp_);
+  for (std::size_t b = 0; b < nz_; ++b) vf_[b] += vf_tmp_[b] * dt;
+  q /= p_.phi_b * p_.lx;
+  q_sum_ += q * dt;
+  duration_ += dt;
+  ++samples_;
+  return q;
+}
+
+void TransportDiagnostics::add_collisions(std::span<const real> heights) {
+  const real inv_dz = 1 / p_.dz;
+  for (real z : heights) {
+    const real zb = std::floor(z * inv_dz);
+    if (zb >= 0 && zb < static_cast<real>(nz_)) coll_[static_cast<std::size_t>(zb)] += 1;
+  }
+}
+
+DiagnosticsBlock TransportDiagnostics::take_block() {
+  DiagnosticsBlock b;
+  b.duration = duration_;
+  b.samples = samples_;
+  const real T = duration_ > 0 ? duration_ : kNaN;
+  const real area = p_.lx * 1;
+  const real prof = 1 / (p_.phi_b * area * p_.dz * T);
+  b.q_s = q_sum_ / T;
+  b.phi.resize(nz_), b.flux.resize(nz_), b.volume_fraction.resize(nz_), b.collisions.resize(nz_);
+  for (std::size_t k = 0; k < nz_; ++k) {
+    b.phi[k] = phi_[k] * prof;
+    b.flux[k] = flux_[k] * prof;
+    b.volume_fraction[k] = vf_[k] / T;
+    b.collisions[k] = coll_[k] / (area * p_.dz * T);
+  }
+  const real rate = 1 / (p_.phi_b * area * T);
+  const std::size_t L = p_.levels;
+  b.psi.resize(psi_.size());
+  for (std::size_t k = 0; k < L; ++k)
+    for (std::size_t j = 0; j < p_.length_bins; ++j)
+      b.psi[k * p_.length_bins + j] = psi_[k * p_.length_bins + j] * rate / (length_edges_[j + 1] - length_edges_[j]);
+  b.hop_height.resize(hop_h_.size());
+  for (std::size_t k = 0; k < L; ++k)
+    for (std::size_t j = 0; j < p_.height_bins; ++j)
+      b.hop_height[k * p_.height_bins + j] =
+          hop_h_[k * p_.height_bins + j] * rate / (height_edges_[j + 1] - height_edges_[j]);
+  auto scaled = [&](const std::vector<real>& v) {
+    std::vector<real> r(v.size());
+    for (std::size_t j = 0; j < v.size(); ++j) r[j] = v[j] * rate;
+    return r;
+  };
+  b.short_hops = scaled(short_);
+  b.erosion = scaled(ero_);
+  b.deposition = scaled(dep_);
+  b.hop_flux = scaled(hop_flux_);
+  b.hops = hops_;
+  duration_ = q_sum_ = 0;
+  samples_ = 0;
+  for (auto* v : {&phi_, &flux_, &vf_, &coll_, &psi_, &hop_h_, &short_, &ero_, &dep_, &hop_flux_, &hops_})
+    std::fill(v->begin(), v->end(), 0);
+  return b;
+}
+
+}  // namespace ripples

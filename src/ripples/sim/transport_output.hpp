@@ -1,0 +1,74 @@
+// Analyzer of transport: feeds analysis/TransportDiagnostics from the running simulation, writes
+// its blocks to the run file and, at the end, the steady-state averages with error bars to the
+// run file and to DIR/summary.toml (docs/transport.md).
+//   /diagnostics/z (Nz)                    profile bin centres [d] (absolute height)
+//   /diagnostics/levels (L)                hop levels [d] (absolute height)
+//   /diagnostics/length_edges, height_edges   log bin edges of hop length and hop height [d]
+//   /diagnostics/blocks/{time_start, time_end, q_s} (B)
+//   /diagnostics/blocks/{phi, flux, volume_fraction, collisions} (B, Nz)
+//   /diagnostics/blocks/psi (B, L * Nl), hop_height (B, L * Nh)     level-major
+//   /diagnostics/blocks/{erosion, deposition, hop_flux} (B, L * 2)  level-major, (reptation, saltation)
+//   /diagnostics/blocks/{short_hops, hops} (B, L)
+//   /diagnostics/q_series/{time, q_s} (S)  q_s at every sample, for the steady-state detection
+//   /diagnostics/summary/...               means and errors over the steady blocks (see finish)
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ripples/analysis/transport_diagnostics.hpp"
+#include "ripples/config/config.hpp"
+#include "ripples/io/run_output.hpp"
+#include "ripples/sim/simulation.hpp"
+
+namespace ripples {
+
+// The steady-state averages of a run (also what summary.toml holds).
+struct TransportSummary {
+  bool steady = false;
+  real steady_start = 0;          // [sqrt(d/g)] start of the steady part (MSER)
+  std::size_t blocks = 0;         // blocks averaged
+  real q_s = 0, q_s_error = 0;    // [d sqrt(g d)] from the block means
+  real q_s_blocked_error = 0;     // from Flyvbjerg-Petersen blocking of the sample series (a check)
+  real z_bed = 0;                 // [d] height of the maximum of phi(z)
+  real erosion_rate = 0, erosion_rate_error = 0;  // phi_b: max of phi(z) [sqrt(g d)]
+  real level_bed = 0, level_upper = 0;            // [d] hop levels used for psi_b and psi_s
+  real reptation_share = 0, reptation_share_error = 0;  // of the hops landing at the bed level, by volume
+  real saltation_rate = 0, saltation_rate_error = 0;    // landing rate of saltation at the bed level
+  real reptation_rate = 0, reptation_rate_error = 0;
+};
+
+class TransportRecorder {
+ public:
+  // bed_surface: the initial bed surface [d], the origin of the hop levels.
+  TransportRecorder(const Config& cfg, Simulation& sim, RunOutput& out, real bed_surface,
+                    std::uint64_t expected_samples = 0);
+  // After every step: samples every diagnostics.every steps, closes blocks.
+  void after_step(Simulation& sim);
+  // Closes the last (partial) block if it is at least half a block long, computes and writes the
+  // summary (run file and summary.toml in dir); returns it.
+  TransportSummary finish(const std::string& dir);
+
+ private:
+  void close_block(real t_end);
+
+  const Config& cfg_;
+  RunOutput& out_;
+  TransportDiagnostics diag_;
+  std::uint64_t every_;
+  real t_last_, block_start_;
+  std::vector<real> q_time_, q_series_;
+  std::vector<DiagnosticsBlock> blocks_;
+  std::vector<real> block_start_times_;
+};
+
+// Steady-state averages of blocks (exposed for tests and for `ripples analyze`).
+TransportSummary summarize(const Config& cfg, const TransportDiagnosticsParams& p,
+                           std::span<const real> q_time, std::span<const real> q_series,
+                           std::span<const real> block_start, std::span<const DiagnosticsBlock> blocks,
+                           std::vector<std::pair<std::string, std::vector<real>>>* arrays = nullptr);
+
+std::string summary_toml(const TransportSummary& s);
+
+}  // namespace ripples
