@@ -1,0 +1,71 @@
+// Sweeps: many independent runs of one case with parameters changed, run in parallel as separate
+// processes, resumable, with a summary table of what each run measured (docs/sweeps.md).
+//
+// A sweep file (TOML):
+//   case = "base.toml"          # optional: the case the runs start from (default: built-in case)
+//   jobs = 2                    # optional: runs at once (default: the number of cores)
+//   [set]                       # optional: keys set in every run
+//   "time.duration" = 300
+//   [grid]                      # every combination of these lists (row-major, first key slowest)
+//   "wind.u_star" = [4, 5, 6]
+//   "bed.seed" = [1, 2]
+//   [[run]]                     # and/or explicit runs, each a table of keys
+//   "wind.u_star" = 7
+// Keys are the dotted keys of docs/config.md, quoted or as nested tables.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ripples/config/config.hpp"
+#include "ripples/sim/transport_output.hpp"
+
+namespace ripples {
+
+struct SweepRun {
+  std::string name;  // folder name under the sweep's output folder
+  std::vector<std::pair<std::string, std::string>> values;  // swept key -> value as TOML text
+  Config config;     // the effective configuration (output.dir set to the run's folder)
+};
+
+struct SweepPlan {
+  std::string dir;                  // output folder of the sweep
+  std::vector<std::string> keys;    // the swept keys, in table order
+  std::vector<SweepRun> runs;
+  std::size_t jobs = 0;             // 0: the number of cores
+};
+
+// Reads a sweep file; every run's configuration is built and validated before anything runs, so a
+// bad value stops the sweep at once (ConfigError naming the run and the key).
+SweepPlan load_sweep(const std::string& path, const std::string& out_dir);
+// The same from a base case and a list of runs given as key -> TOML value text.
+SweepPlan make_sweep(const std::string& base_case_text, const std::string& origin, const std::string& base_dir,
+                     const std::vector<std::pair<std::string, std::string>>& fixed,
+                     const std::vector<std::pair<std::string, std::vector<std::string>>>& grid,
+                     const std::string& out_dir);
+
+struct SweepOutcome {
+  std::size_t ran = 0, skipped = 0, failed = 0;
+  std::vector<std::string> failures;  // "name: exit code n, see name/log.txt"
+};
+
+// Runs the runs not finished yet (a finished run has DIR/<name>/summary.toml), `jobs` at once,
+// each as `<executable> run <name>/case.toml -o <name>` with its output in <name>/log.txt and
+// OMP_NUM_THREADS = max(1, cores / jobs). Then writes DIR/summary.csv and DIR/summary.h5.
+SweepOutcome run_sweep(const SweepPlan& plan, const std::string& executable);
+
+// One row per run: the swept values and the run's summary.toml (missing: not finished).
+struct SweepRow {
+  const SweepRun* run = nullptr;
+  bool finished = false;
+  TransportSummary summary;
+};
+std::vector<SweepRow> read_sweep_results(const SweepPlan& plan);
+void write_sweep_summary(const SweepPlan& plan, const std::vector<SweepRow>& rows);
+
+// Reads a summary.toml written by TransportRecorder::finish.
+TransportSummary read_summary_toml(const std::string& path);
+
+}  // namespace ripples

@@ -1,0 +1,96 @@
+#include "ripples/sim/threshold.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "ripples/analysis/statistics.hpp"
+#include "ripples/config/config.hpp"
+
+namespace ripples {
+
+ThresholdFit fit_threshold(std::vector<ThresholdPoint> points) {
+  std::vector<real> x, y, s;
+  for (ThresholdPoint& p : points) {
+    p.used = false;
+    if (!(p.q_s == p.q_s) || !(p.q_s_error >= 0)) {
+      p.why = "no measurement";
+    } else if (!p.steady) {
+      p.why = "q_s never became steady";
+    } else if (!(p.q_s > 3 * p.q_s_error) || !(p.q_s > 0)) {
+      p.why = fmt::format("q_s = {:.3g} +- {:.2g} is not above zero by 3 sigma (no sustained transport)", p.q_s,
+                          p.q_s_error);
+    } else {
+      p.used = true;
+      x.push_back(p.u_star);
+      y.push_back(std::sqrt(p.q_s));
+      s.push_back(std::fmax(p.q_s_error, 1e-12 * p.q_s) / (2 * std::sqrt(p.q_s)));
+    }
+  }
+  if (x.size() < 2) {
+    std::string list;
+    for (const ThresholdPoint& p : points) list += fmt::format("; u_* = {}: {}", p.u_star, p.used ? "used" : p.why);
+    throw std::invalid_argument(fmt::format("threshold fit: {} usable point(s), at least 2 needed{}", x.size(), list));
+  }
+  const LineFit f = fit_line(x, y, s);
+  ThresholdFit r;
+  r.u_threshold = f.x_intercept();
+  r.u_threshold_error = f.x_intercept_error();
+  r.prefactor = f.b * f.b;
+  r.prefactor_error = 2 * std::fabs(f.b) * std::sqrt(f.var_b);
+  r.chi2 = f.chi2;
+  r.dof = x.size() - 2;
+  r.r2 = f.r2;
+  r.points = std::move(points);
+  return r;
+}
+
+std::string threshold_toml(const ThresholdFit& fit, real density_ratio, real reynolds) {
+  std::string t =
+      "# Transport threshold measured by `ripples threshold` (docs/transport.md): q_s = A (u_* - u_th)^2,\n"
+      "# fitted as sqrt(q_s) against u_*; values with their standard errors, u in sqrt(g d).\n";
+  t += fmt::format("density_ratio = {:.17g}\nreynolds = {:.17g}\n", density_ratio, reynolds);
+  t += fmt::format("u_threshold = [{:.17g}, {:.17g}]\nprefactor = [{:.17g}, {:.17g}]\n", fit.u_threshold,
+                   fit.u_threshold_error, fit.prefactor, fit.prefactor_error);
+  t += fmt::format("chi2 = {:.6g}\ndof = {}\nr2 = {:.6g}\n", fit.chi2, fit.dof, fit.r2);
+  for (const ThresholdPoint& p : fit.points) {
+    t += fmt::format("\n[[point]]\nu_star = {:.17g}\nq_s = [{:.17g}, {:.17g}]\nsteady = {}\nused = {}\n", p.u_star,
+                     p.q_s == p.q_s ? p.q_s : 0.0, p.q_s_error == p.q_s_error ? p.q_s_error : 0.0,
+                     p.steady ? "true" : "false", p.used ? "true" : "false");
+    if (!p.used) t += fmt::format("why = \"{}\"\n", p.why);
+  }
+  return t;
+}
+
+real read_threshold(const std::string& path, real density_ratio, real reynolds) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(fmt::format("wind.threshold_file = \"{}\": cannot read it", path));
+  std::ostringstream text;
+  text << in.rdbuf();
+  toml::table t;
+  try {
+    t = toml::parse(text.str(), path);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("wind.threshold_file = \"{}\": not a threshold file: {}", path, e.description()));
+  }
+  const auto s = t["density_ratio"].value<double>(), R = t["reynolds"].value<double>();
+  const toml::array* u = t["u_threshold"].as_array();
+  if (!s || !R || !u || u->size() != 2 || !(*u)[0].value<double>())
+    throw ConfigError(fmt::format(
+        "wind.threshold_file = \"{}\": not a threshold file (needs density_ratio, reynolds, u_threshold = [value, "
+        "error]; `ripples threshold` writes one)", path));
+  auto differs = [](double a, double b) { return std::fabs(a - b) > 1e-9 * std::fabs(b); };
+  if (differs(*s, density_ratio) || differs(*R, reynolds))
+    throw ConfigError(fmt::format(
+        "wind.threshold_file = \"{}\": measured at density_ratio = {}, reynolds = {}, but this case has "
+        "density_ratio = {}, reynolds = {}", path, *s, *R, density_ratio, reynolds));
+  const double v = *(*u)[0].value<double>();
+  if (!(v > 0)) throw ConfigError(fmt::format("wind.threshold_file = \"{}\": u_threshold = {} is not > 0", path, v));
+  return v;
+}
+
+}  // namespace ripples
