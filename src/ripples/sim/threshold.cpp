@@ -1,15 +1,11 @@
 #include "ripples/sim/threshold.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include "ripples/analysis/statistics.hpp"
-#include "ripples/config/config.hpp"
 
 namespace ripples {
 
@@ -64,33 +60,6 @@ std::string threshold_toml(const ThresholdFit& fit, real density_ratio, real rey
     if (!p.used) t += fmt::format("why = \"{}\"\n", p.why);
   }
   return t;
-}
-
-real read_threshold(const std::string& path, real density_ratio, real reynolds) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(fmt::format("wind.threshold_file = \"{}\": cannot read it", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  toml::table t;
-  try {
-    t = toml::parse(text.str(), path);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("wind.threshold_file = \"{}\": not a threshold file: {}", path, e.description()));
-  }
-  const auto s = t["density_ratio"].value<double>(), R = t["reynolds"].value<double>();
-  const toml::array* u = t["u_threshold"].as_array();
-  if (!s || !R || !u || u->size() != 2 || !(*u)[0].value<double>())
-    throw ConfigError(fmt::format(
-        "wind.threshold_file = \"{}\": not a threshold file (needs density_ratio, reynolds, u_threshold = [value, "
-        "error]; `ripples threshold` writes one)", path));
-  auto differs = [](double a, double b) { return std::fabs(a - b) > 1e-9 * std::fabs(b); };
-  if (differs(*s, density_ratio) || differs(*R, reynolds))
-    throw ConfigError(fmt::format(
-        "wind.threshold_file = \"{}\": measured at density_ratio = {}, reynolds = {}, but this case has "
-        "density_ratio = {}, reynolds = {}", path, *s, *R, density_ratio, reynolds));
-  const double v = *(*u)[0].value<double>();
-  if (!(v > 0)) throw ConfigError(fmt::format("wind.threshold_file = \"{}\": u_threshold = {} is not > 0", path, v));
-  return v;
 }
 
 }  // namespace ripples

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "ripples/config/threshold_file.hpp"
 #include "ripples/core/real.hpp"
 
 namespace ripples {
@@ -32,10 +33,8 @@ struct ThresholdFit {
 // Throws std::invalid_argument (naming the points) when fewer than two points can be used.
 ThresholdFit fit_threshold(std::vector<ThresholdPoint> points);
 
-// threshold.toml: density_ratio, reynolds, u_threshold = [value, error], the fit and its points.
+// threshold.toml: density_ratio, reynolds, u_threshold = [value, error], the fit and its points
+// (read back by config/threshold_file.hpp).
 std::string threshold_toml(const ThresholdFit& fit, real density_ratio, real reynolds);
-// Reads u_th from a threshold.toml, checking that it was measured at this s and R (relative
-// difference below 1e-9); throws ConfigError naming the file otherwise.
-real read_threshold(const std::string& path, real density_ratio, real reynolds);
 
 }  // namespace ripples

@@ -1,0 +1,279 @@
+#!/usr/bin/python3
+"""Transport figures of the paper (Duran, Claudin & Andreotti 2014, SI Figs. S2-S5 and Fig. 2b)
+from ripples output (docs/transport.md). Run with Debian's python3 (numpy, scipy, matplotlib, h5py).
+
+  plot_transport.py run DIR [-o FIGDIR]            one run: Fig. S3a, S4, S5a
+  plot_transport.py sweep DIR [--threshold FILE] [-o FIGDIR]
+                                                   a sweep or a threshold folder: Fig. S2, 2b, S3b, S3c
+
+Units are the grain's: d, sqrt(d/g), so u in sqrt(g d) and fluxes in d sqrt(g d). Every fit it
+makes is printed and written beside the figures as fits.toml.
+"""
+import argparse
+import os
+import sys
+import tomllib
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from scipy.optimize import curve_fit  # noqa: E402
+
+
+def load_run(path):
+    """The steady-state summary of one run folder (run.h5)."""
+    f = h5py.File(os.path.join(path, "run.h5"), "r")
+    d = f["diagnostics"]
+    s = d["summary"]
+    r = {k: s[k][()] for k in s.keys()}
+    r.update(z=d["z"][()], levels=d["levels"][()], length_edges=d["length_edges"][()],
+             height_edges=d["height_edges"][()])
+    r["u_star"] = float(f.attrs["u_star"])
+    r["density_ratio"] = float(f.attrs["density_ratio"])
+    r["reynolds"] = float(f.attrs["reynolds"])
+    r["phi_b"] = float(f.attrs["phi_b"])
+    r["dz"] = float(r["z"][1] - r["z"][0])
+    r["name"] = os.path.basename(os.path.normpath(path))
+    f.close()
+    return r
+
+
+def fit_stretched_exponential(l, psi, err):
+    """psi_s(l) = phi_s / l_s exp(-sqrt(l / l_s)) by weighted least squares; returns phi_s, l_s and errors."""
+    ok = (psi > 0) & (err > 0)
+    model = lambda l, phi_s, l_s: phi_s / l_s * np.exp(-np.sqrt(l / l_s))  # noqa: E731
+    p, cov = curve_fit(model, l[ok], psi[ok], p0=(np.sum(psi[ok]) * 10, 30), sigma=err[ok], absolute_sigma=True,
+                       maxfev=20000)
+    chi2 = float(np.sum(((psi[ok] - model(l[ok], *p)) / err[ok]) ** 2))
+    return p, np.sqrt(np.diag(cov)), chi2, int(ok.sum()) - 2, model
+
+
+def fit_power_law(l, psi, err, lo=10.0, hi=1000.0):
+    """psi_b(l) = C (d / l)^alpha over [lo, hi] d: a weighted straight line in log-log."""
+    ok = (psi > 0) & (err > 0) & (l >= lo) & (l <= hi)
+    x, y, sy = np.log(l[ok]), np.log(psi[ok]), err[ok] / psi[ok]
+    w = 1 / sy ** 2
+    A = np.vstack([np.ones_like(x), x]).T
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    a, b = cov @ (A.T @ (w * y))
+    chi2 = float(np.sum(w * (y - a - b * x) ** 2))
+    return np.exp(a), -b, np.sqrt(cov[1, 1]), chi2, int(ok.sum()) - 2
+
+
+def run_figures(path, out):
+    r = load_run(path)
+    os.makedirs(out, exist_ok=True)
+    fits = {}
+    zb = float(r["z_bed"][0])
+    z = r["z"] - zb
+    rate = float(r["erosion_rate"][0])
+    # Fig. S3a: volume fraction / phi_b, phi / phi_b(rate), P_coll against z (z = 0 at the maximum of phi).
+    fig, ax = plt.subplots(figsize=(5, 5))
+    ax.plot(r["volume_fraction"] / r["phi_b"], z, label=r"volume fraction $\phi/\phi_b$")
+    ax.errorbar(r["phi"] / rate, z, xerr=r["phi_error"] / rate, fmt="-", lw=1, label=r"vertical flux $\varphi/\varphi_b$")
+    pc = r["p_coll"]
+    ax.plot(pc / pc.max(), z, label=r"collisions $P_{coll}/\max P_{coll}$")
+    ax.set_ylim(-8, 25)
+    ax.set_xlim(0, 1.3)
+    ax.axhline(0, color="grey", lw=0.5)
+    ax.set_xlabel("rescaled quantity (-)")
+    ax.set_ylabel(r"height above the maximum of $\varphi$, $z/d$")
+    ax.set_title(f"Fig. S3a  $u_*$ = {r['u_star']:.3g} $\\sqrt{{gd}}$, s = {r['density_ratio']:.4g}")
+    ax.legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig_s3a_profiles.png"), dpi=130)
+    plt.close(fig)
+    # Fig. S4: hop length distributions at z = 5 d (psi_s) and at the bed (psi_b).
+    le = r["length_edges"]
+    lc = np.sqrt(le[1:] * le[:-1])
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
+    ps, pse = r["psi_upper"], r["psi_upper_error"]
+    ok = ps > 0
+    axs[0].errorbar(lc[ok], ps[ok], yerr=pse[ok], fmt="o", ms=3, label="ripples")
+    try:
+        (phi_s, l_s), (ephi_s, el_s), chi2, dof, model = fit_stretched_exponential(lc, ps, pse)
+        ll = np.logspace(0, 3.5, 200)
+        axs[0].plot(ll, model(ll, phi_s, l_s), "r-",
+                    label=rf"$\varphi_s/\ell_s\,e^{{-\sqrt{{\ell/\ell_s}}}}$, $\ell_s$ = {l_s:.1f} $\pm$ {el_s:.1f} d")
+        fits["psi_s"] = dict(l_s=[l_s, el_s], phi_s=[phi_s, ephi_s], chi2=chi2, dof=dof)
+    except (RuntimeError, ValueError, TypeError) as e:
+        print(f"psi_s fit failed: {e}", file=sys.stderr)
+    axs[0].set_xscale("log")
+    axs[0].set_yscale("log")
+    axs[0].set_xlabel(r"hop length $\ell/d$")
+    axs[0].set_ylabel(r"$\psi_s(\ell)$  [$\sqrt{g d}/d$]")
+    axs[0].set_title(f"Fig. S4a  at z = {float(r['levels_used'][1]) - zb:.1f} d above the bed")
+    axs[0].legend(fontsize=8)
+    pb, pbe = r["psi_bed"], r["psi_bed_error"]
+    ok = pb > 0
+    axs[1].errorbar(lc[ok], pb[ok], yerr=pbe[ok], fmt="o", ms=3, label="ripples")
+    try:
+        C, alpha, ealpha, chi2, dof = fit_power_law(lc, pb, pbe)
+        ll = np.logspace(1, 3, 50)
+        axs[1].plot(ll, C * ll ** -alpha, "r-", label=rf"$C (d/\ell)^\alpha$, $\alpha$ = {alpha:.2f} $\pm$ {ealpha:.2f}")
+        fits["psi_b"] = dict(alpha=[alpha, ealpha], C=C, C_over_phi_b=C / rate, chi2=chi2, dof=dof,
+                             range_d=[10.0, 1000.0])
+    except (np.linalg.LinAlgError, ValueError) as e:
+        print(f"psi_b fit failed: {e}", file=sys.stderr)
+    axs[1].set_xscale("log")
+    axs[1].set_yscale("log")
+    axs[1].set_xlabel(r"hop length $\ell/d$")
+    axs[1].set_ylabel(r"$\psi_b(\ell)$  [$\sqrt{g d}/d$]")
+    axs[1].set_title(f"Fig. S4b  at the bed (z = {float(r['levels_used'][0]) - zb:+.2f} d)")
+    axs[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig_s4_hop_lengths.png"), dpi=130)
+    plt.close(fig)
+    # Fig. S5a: share of the flux carried by hops shorter than L, from psi_s (q = int l psi dl).
+    w = lc * ps * np.diff(le)
+    share = np.cumsum(w) / np.sum(w)
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.plot(le[1:], share, "o", ms=3, label=r"ripples, from $\psi_s$")
+    if "psi_s" in fits:
+        l_s = fits["psi_s"]["l_s"][0]
+        ll = np.logspace(-1, 4, 400)
+        dens = ll * np.exp(-np.sqrt(ll / l_s))
+        cum = np.concatenate([[0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(ll))])
+        ax.plot(ll, cum / cum[-1], "r-", label=rf"stretched exponential, $\ell_s$ = {l_s:.1f} d")
+    ax.set_xscale("log")
+    ax.set_xlabel(r"$L/d$")
+    ax.set_ylabel(r"$q(\ell < L)/q$")
+    ax.set_title("Fig. S5a")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig_s5a_flux_share.png"), dpi=130)
+    plt.close(fig)
+    return r, fits
+
+
+def sweep_runs(path):
+    runs = []
+    for name in sorted(os.listdir(path)):
+        p = os.path.join(path, name)
+        if os.path.isfile(os.path.join(p, "summary.toml")) and os.path.isfile(os.path.join(p, "run.h5")):
+            runs.append(load_run(p))
+    if not runs:
+        sys.exit(f"plot_transport: no finished runs (with summary.toml) under {path}")
+    return runs
+
+
+def sweep_figures(path, threshold, out):
+    runs = sweep_runs(path)
+    os.makedirs(out, exist_ok=True)
+    if threshold is None and os.path.isfile(os.path.join(path, "threshold.toml")):
+        threshold = os.path.join(path, "threshold.toml")
+    if threshold is None:
+        sys.exit("plot_transport: sweep figures need u_th: give --threshold FILE (from `ripples threshold`)")
+    with open(threshold, "rb") as fh:
+        th = tomllib.load(fh)
+    uth, euth = th["u_threshold"]
+    A = th["prefactor"][0]
+    fits = {"u_threshold": [uth, euth], "q_s_prefactor": th["prefactor"]}
+    u = np.array([r["u_star"] for r in runs])
+    s = np.array([r["density_ratio"] for r in runs])
+    q = np.array([r["q_s"][0] for r in runs])
+    eq = np.array([r["q_s"][1] for r in runs])
+    er = np.array([r["erosion_rate"][0] for r in runs])
+    eer = np.array([r["erosion_rate"][1] for r in runs])
+    # Fig. S2: q_s / ((rho_f/rho_p) u_th^3 / g) against u_*/u_th, with the fitted (u_* - u_th)^2 law.
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.errorbar(u / uth, q * s / uth ** 3, yerr=eq * s / uth ** 3, fmt="o", label="ripples")
+    x = np.linspace(1, max(u / uth) * 1.05, 100)
+    ax.plot(x, A * s[0] / uth * (x - 1) ** 2, "r-", label=rf"$A (u_*-u_{{th}})^2$, $u_{{th}}$ = {uth:.3f} $\pm$ {euth:.3f}")
+    ax.set_xlabel(r"$u_*/u_{th}$")
+    ax.set_ylabel(r"$q_s \rho_p g / (\rho_f u_{th}^3)$")
+    ax.set_title(f"Fig. S2  s = {s[0]:.4g}, R = {runs[0]['reynolds']:.4g}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig_s2_flux.png"), dpi=130)
+    plt.close(fig)
+    # Fig. 2b: erosion/deposition rate phi_b sqrt(rho_p/rho_f) / u_th against u_*/u_th, linear fit.
+    y, ey = er * np.sqrt(s) / uth, eer * np.sqrt(s) / uth
+    above = q > 3 * eq
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.errorbar(u / uth, y, yerr=ey, fmt="o", label="ripples")
+    if above.sum() >= 2:
+        w = 1 / np.maximum(ey[above], 1e-12) ** 2
+        X = np.vstack([np.ones(above.sum()), u[above] / uth]).T
+        cov = np.linalg.inv(X.T @ (X * w[:, None]))
+        a, b = cov @ (X.T @ (w * y[above]))
+        xx = np.linspace(1, max(u / uth) * 1.05, 50)
+        ax.plot(xx, a + b * xx, "r-", label=f"linear fit: slope {b:.3f} $\\pm$ {np.sqrt(cov[1, 1]):.3f}")
+        fits["erosion_rate_line"] = dict(intercept=[a, np.sqrt(cov[0, 0])], slope=[b, np.sqrt(cov[1, 1])],
+                                         x_intercept=-a / b)
+    ax.set_xlabel(r"$u_*/u_{th}$")
+    ax.set_ylabel(r"$\varphi_b \sqrt{\rho_p/\rho_f} / u_{th}$")
+    ax.set_title("Fig. 2b  erosion/deposition rate")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig_2b_erosion_rate.png"), dpi=130)
+    plt.close(fig)
+    # Fig. S3b,c: phi(z) rescaled by sqrt(rho_f/rho_p)(u_* - u_th) near the bed, by (rho_f/rho_p)(u_* - u_th)^2 higher up.
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4.5))
+    for r in runs:
+        du = r["u_star"] - uth
+        if du <= 0 or r["q_s"][0] <= 3 * r["q_s"][1]:
+            continue
+        z = r["z"] - float(r["z_bed"][0])
+        lab = f"$u_*/u_{{th}}$ = {r['u_star'] / uth:.2f}"
+        axs[0].plot(r["phi"] * np.sqrt(r["density_ratio"]) / du, z, label=lab)
+        axs[1].plot(r["phi"] * r["density_ratio"] / du ** 2, z, label=lab)
+    axs[0].set_ylim(-3, 6)
+    axs[0].set_xlabel(r"$\varphi \sqrt{\rho_p/\rho_f} / (u_* - u_{th})$")
+    axs[0].set_ylabel(r"$z/d$ (0 at the maximum of $\varphi$)")
+    axs[0].set_title("Fig. S3b  interfacial layer")
+    axs[1].set_ylim(0, 60)
+    axs[1].set_xscale("log")
+    axs[1].set_xlabel(r"$\varphi (\rho_p/\rho_f) / (u_* - u_{th})^2$  [$1/\sqrt{g d}$]")
+    axs[1].set_ylabel(r"$z/d$")
+    axs[1].set_title("Fig. S3c  upper transport layer")
+    for a in axs:
+        a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig_s3bc_rescaled_flux.png"), dpi=130)
+    plt.close(fig)
+    return runs, fits
+
+
+def write_fits(out, fits):
+    def fmt(v):
+        if isinstance(v, (list, tuple, np.ndarray)):
+            return "[" + ", ".join(f"{float(x):.6g}" for x in v) + "]"
+        if isinstance(v, (int, np.integer)):
+            return str(int(v))
+        return f"{float(v):.6g}"
+    with open(os.path.join(out, "fits.toml"), "w") as fh:
+        for name, v in fits.items():
+            if isinstance(v, dict):
+                fh.write(f"[{name}]\n" + "".join(f"{k} = {fmt(x)}\n" for k, x in v.items()) + "\n")
+            else:
+                fh.write(f"{name} = {fmt(v)}\n")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="what", required=True)
+    a = sub.add_parser("run", help="figures of one run folder")
+    a.add_argument("dir")
+    a.add_argument("-o", "--output", default=None)
+    b = sub.add_parser("sweep", help="figures of a sweep or threshold folder")
+    b.add_argument("dir")
+    b.add_argument("--threshold", default=None, help="threshold.toml (default: DIR/threshold.toml)")
+    b.add_argument("-o", "--output", default=None)
+    args = ap.parse_args()
+    out = args.output or os.path.join(args.dir, "figures")
+    if args.what == "run":
+        _, fits = run_figures(args.dir, out)
+    else:
+        _, fits = sweep_figures(args.dir, args.threshold, out)
+    write_fits(out, fits)
+    for k, v in fits.items():
+        print(f"{k}: {v}")
+    print(f"figures in {out}/")
+
+
+if __name__ == "__main__":
+    main()
