@@ -109,10 +109,14 @@ TransportSummary summarize(const Config& cfg, const TransportDiagnosticsParams& 
   s.level_bed = p.level(kb), s.level_upper = p.level(ku);
   const MeanError rep = column_mean(use, [&](const DiagnosticsBlock& b) { return b.deposition[kb * 2 + kReptation]; });
   const MeanError sal = column_mean(use, [&](const DiagnosticsBlock& b) { return b.deposition[kb * 2 + kSaltation]; });
-  const MeanError share = column_mean(use, [&](const DiagnosticsBlock& b) {
-    const real t = b.deposition[kb * 2] + b.deposition[kb * 2 + 1];
-    return t > 0 ? b.deposition[kb * 2 + kReptation] / t : real(0);
+  // The share of reptation as a ratio of means, R / (R + S), with the ratio estimator's error:
+  // the error of the mean of R_b - r (R_b + S_b) over the blocks, divided by the mean of R + S.
+  const real total = rep.mean + sal.mean;
+  const real r = total > 0 ? rep.mean / total : std::numeric_limits<real>::quiet_NaN();
+  const MeanError resid = column_mean(use, [&](const DiagnosticsBlock& b) {
+    return b.deposition[kb * 2 + kReptation] - r * (b.deposition[kb * 2] + b.deposition[kb * 2 + 1]);
   });
+  const MeanError share{r, total > 0 ? resid.error / total : std::numeric_limits<real>::quiet_NaN(), use.size()};
   s.reptation_rate = rep.mean, s.reptation_rate_error = rep.error;
   s.saltation_rate = sal.mean, s.saltation_rate_error = sal.error;
   s.reptation_share = share.mean, s.reptation_share_error = share.error;
