@@ -138,15 +138,18 @@ TransportSummary summarize(const Config& cfg, const TransportDiagnosticsParams& 
     level_array(&DiagnosticsBlock::hop_flux, kb, 2, "hop_flux_bed");
     level_array(&DiagnosticsBlock::hop_flux, ku, 2, "hop_flux_upper");
     // Every level's mean psi (L x Nl, level-major) and the downward flux through each level.
-    std::vector<real> psi_all(p.levels * p.length_bins), landing(p.levels);
+    std::vector<real> psi_all(p.levels * p.length_bins), landing(p.levels), landing_err(p.levels);
     for (std::size_t k = 0; k < p.levels; ++k) {
       for (std::size_t j = 0; j < p.length_bins; ++j)
         psi_all[k * p.length_bins + j] =
             column_mean(use, [&](const DiagnosticsBlock& b) { return b.psi[k * p.length_bins + j]; }).mean;
-      landing[k] = column_mean(use, [&](const DiagnosticsBlock& b) { return b.deposition[k * 2] + b.deposition[k * 2 + 1]; }).mean;
+      const MeanError lr =
+          column_mean(use, [&](const DiagnosticsBlock& b) { return b.deposition[k * 2] + b.deposition[k * 2 + 1]; });
+      landing[k] = lr.mean, landing_err[k] = lr.error;
     }
     arrays->emplace_back("psi", psi_all);
     arrays->emplace_back("landing_rate", landing);
+    arrays->emplace_back("landing_rate_error", landing_err);
   }
   return s;
 }
