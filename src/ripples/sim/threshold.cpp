@@ -15,11 +15,11 @@ ThresholdFit fit_threshold(std::vector<ThresholdPoint> points) {
     p.used = false;
     if (!(p.q_s == p.q_s) || !(p.q_s_error >= 0)) {
       p.why = "no measurement";
-    } else if (!p.steady) {
-      p.why = "q_s never became steady";
     } else if (!(p.q_s > 3 * p.q_s_error) || !(p.q_s > 0)) {
       p.why = fmt::format("q_s = {:.3g} +- {:.2g} is not above zero by 3 sigma (no sustained transport)", p.q_s,
                           p.q_s_error);
+    } else if (!p.steady) {
+      p.why = "q_s never became steady (a longer run is needed)";
     } else {
       p.used = true;
       x.push_back(p.u_star);
