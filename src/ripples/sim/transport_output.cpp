@@ -1,6 +1,7 @@
 #include "ripples/sim/transport_output.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -204,6 +205,7 @@ TransportRecorder::TransportRecorder(const Config& cfg, Simulation& sim, RunOutp
 
 void TransportRecorder::after_step(Simulation& sim) {
   if (sim.step_count() % every_ != 0) return;
+  const auto t0 = std::chrono::steady_clock::now();
   const real t = sim.time();
   for (const auto& c : sim.collisions()) diag_.add_collisions(c);
   sim.clear_collisions();
@@ -212,6 +214,7 @@ void TransportRecorder::after_step(Simulation& sim) {
   q_time_.push_back(t);
   q_series_.push_back(q);
   if (t + 1e-9 >= block_start_ + cfg_.diagnostics.block_time) close_block(t);
+  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void TransportRecorder::close_block(real t_end) {

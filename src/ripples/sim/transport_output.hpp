@@ -49,6 +49,8 @@ class TransportRecorder {
   // Closes the last (partial) block if it is at least half a block long, computes and writes the
   // summary (run file and summary.toml in dir); returns it.
   TransportSummary finish(const std::string& dir);
+  // Wall time spent in after_step so far [s] (the cost of the diagnostics).
+  double seconds() const { return seconds_; }
 
  private:
   void close_block(real t_end);
@@ -61,6 +63,7 @@ class TransportRecorder {
   std::vector<real> q_time_, q_series_;
   std::vector<DiagnosticsBlock> blocks_;
   std::vector<real> block_start_times_;
+  double seconds_ = 0;
 };
 
 // Steady-state averages of blocks (exposed for tests and for `ripples analyze`).
