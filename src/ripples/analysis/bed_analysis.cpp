@@ -1,0 +1,189 @@
+#include "ripples/analysis/bed_analysis.hpp"
+
+#include <fftw3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace ripples {
+
+namespace {
+
+constexpr real kTwoPi = 2 * std::numbers::pi_v<real>;
+
+// Real -> half-complex transform of z (unnormalised), with FFTW's estimate planner.
+std::vector<std::complex<real>> r2c(std::span<const real> z) {
+  const int n = static_cast<int>(z.size());
+  if (n < 2) throw std::invalid_argument("bed analysis: a profile needs at least 2 columns");
+  std::vector<double> in(z.begin(), z.end());
+  std::vector<std::complex<double>> out(static_cast<std::size_t>(n / 2 + 1));
+  fftw_plan plan = fftw_plan_dft_r2c_1d(n, in.data(), reinterpret_cast<fftw_complex*>(out.data()), FFTW_ESTIMATE);
+  if (!plan) throw std::runtime_error("bed analysis: FFTW could not plan a transform");
+  fftw_execute(plan);
+  fftw_destroy_plan(plan);
+  return {out.begin(), out.end()};
+}
+
+// Inverse of r2c for a half spectrum of a length-n signal (unnormalised).
+std::vector<real> c2r(std::vector<std::complex<real>> spec, std::size_t n) {
+  std::vector<double> out(n);
+  fftw_plan plan = fftw_plan_dft_c2r_1d(static_cast<int>(n), reinterpret_cast<fftw_complex*>(spec.data()),
+                                        out.data(), FFTW_ESTIMATE);
+  if (!plan) throw std::runtime_error("bed analysis: FFTW could not plan a transform");
+  fftw_execute(plan);
+  fftw_destroy_plan(plan);
+  return {out.begin(), out.end()};
+}
+
+// Offset of the peak of the periodic series c near index i: the vertex of the least-squares
+// parabola through the 2h + 1 samples around i (h >= 1; a wide window averages the noise of a
+// broad peak), kept within the window.
+real peak_offset(const std::vector<real>& c, std::size_t i, std::size_t h) {
+  const std::size_t n = c.size();
+  h = std::max<std::size_t>(1, std::min(h, n / 4));
+  // Fit c = a + b s + q s^2 for s = -h..h: the moments of a symmetric grid decouple b from (a, q).
+  real s2 = 0, s4 = 0, y0 = 0, y1 = 0, y2 = 0;
+  for (long s = -static_cast<long>(h); s <= static_cast<long>(h); ++s) {
+    const real y = c[(i + n + static_cast<std::size_t>(s + static_cast<long>(n))) % n];
+    const real x = static_cast<real>(s);
+    s2 += x * x, s4 += x * x * x * x, y0 += y, y1 += x * y, y2 += x * x * y;
+  }
+  const real m = static_cast<real>(2 * h + 1);
+  const real b = y1 / s2;
+  const real q = (m * y2 - s2 * y0) / (m * s4 - s2 * s2);
+  if (!(q < 0)) return 0;
+  return std::clamp(-b / (2 * q), -static_cast<real>(h), static_cast<real>(h));
+}
+
+// The phase of mode m referred to x = 0: the samples are at the column centres (j + 1/2) L / N,
+// which adds pi m / N to the transform's phase.
+real centre_phase(std::complex<real> c, std::size_t m, std::size_t n) {
+  real p = std::arg(c) - std::numbers::pi_v<real> * static_cast<real>(m) / static_cast<real>(n);
+  return p - kTwoPi * std::round(p / kTwoPi);
+}
+
+// Circular cross-correlation sum_x a(x) b(x + s), for every lag s (in columns).
+std::vector<real> cross_correlation(std::span<const real> a, std::span<const real> b) {
+  std::vector<std::complex<real>> fa = r2c(a), fb = r2c(b);
+  for (std::size_t k = 0; k < fa.size(); ++k) fa[k] = std::conj(fa[k]) * fb[k];
+  std::vector<real> c = c2r(fa, a.size());
+  for (auto& v : c) v /= static_cast<real>(a.size());
+  return c;
+}
+
+}  // namespace
+
+std::vector<std::complex<real>> fourier_modes(std::span<const real> z) {
+  std::vector<std::complex<real>> f = r2c(z);
+  const real n = static_cast<real>(z.size());
+  for (auto& v : f) v /= n;
+  return f;
+}
+
+Mode mode(std::span<const real> z, real length, std::size_t m) {
+  const std::vector<std::complex<real>> f = fourier_modes(z);
+  if (m == 0 || m >= f.size()) throw std::invalid_argument("bed analysis: mode number out of range");
+  return {m, length / static_cast<real>(m), 2 * std::abs(f[m]), centre_phase(f[m], m, z.size())};
+}
+
+Mode dominant_mode(std::span<const real> z, real length) {
+  const std::vector<std::complex<real>> f = fourier_modes(z);
+  const std::size_t top = z.size() % 2 == 0 ? f.size() - 1 : f.size();  // leave out Nyquist
+  if (top < 2) throw std::invalid_argument("bed analysis: a profile needs at least 3 columns");
+  std::size_t best = 1;
+  for (std::size_t m = 2; m < top; ++m)
+    if (std::abs(f[m]) > std::abs(f[best])) best = m;
+  return {best, length / static_cast<real>(best), 2 * std::abs(f[best]), centre_phase(f[best], best, z.size())};
+}
+
+real autocorrelation_wavelength(std::span<const real> z, real length) {
+  const std::size_t n = z.size();
+  real mean = 0;
+  for (real v : z) mean += v / static_cast<real>(n);
+  std::vector<real> d(n);
+  for (std::size_t i = 0; i < n; ++i) d[i] = z[i] - mean;
+  const std::vector<real> c = cross_correlation(d, d);
+  // The first positive lobe after the first zero crossing (a periodic profile has equal maxima at
+  // every multiple of its wavelength: the first one is the wavelength).
+  std::size_t s = 1;
+  while (s < n / 2 && c[s] > 0) ++s;
+  while (s < n / 2 && c[s] <= 0) ++s;
+  if (s >= n / 2) return 0;
+  // Noise makes small lobes where C crosses zero: the lobe must reach half the largest
+  // correlation beyond the crossing.
+  real top = 0;
+  for (std::size_t j = s; j <= n / 2; ++j) top = std::max(top, c[j]);
+  for (; s <= n / 2; ++s) {
+    if (c[s] <= 0) continue;
+    std::size_t best = s, j = s;
+    for (; j <= n / 2 && c[j] > 0; ++j)
+      if (c[j] > c[best]) best = j;
+    // The parabola spans a quarter of the lobe (the lobe is half a wavelength wide).
+    if (c[best] >= real(0.5) * top)
+      return (static_cast<real>(best) + peak_offset(c, best, (j - s) / 4)) * length / static_cast<real>(n);
+    s = j;
+  }
+  return 0;
+}
+
+real rms_amplitude(std::span<const real> z) {
+  real mean = 0, ss = 0;
+  for (real v : z) mean += v / static_cast<real>(z.size());
+  for (real v : z) ss += (v - mean) * (v - mean);
+  return std::sqrt(2 * ss / static_cast<real>(z.size()));
+}
+
+MeanError phase_speed(std::span<const real> t, std::span<const real> phase, real k) {
+  if (t.size() != phase.size() || t.size() < 3) throw std::invalid_argument("phase_speed: needs >= 3 phases");
+  std::vector<real> u(phase.begin(), phase.end());
+  for (std::size_t i = 1; i < u.size(); ++i) {
+    real d = u[i] - u[i - 1];
+    d -= kTwoPi * std::round(d / kTwoPi);
+    u[i] = u[i - 1] + d;
+  }
+  const LineFit f = fit_line(t, u);
+  return {-f.b / k, std::sqrt(f.var_b) / std::fabs(k), t.size()};
+}
+
+real profile_shift(std::span<const real> a, std::span<const real> b, real length) {
+  if (a.size() != b.size()) throw std::invalid_argument("profile_shift: profiles of different sizes");
+  const std::size_t n = a.size();
+  const std::vector<real> c = cross_correlation(a, b);
+  // A periodic pattern correlates equally at every multiple of its wavelength: the shift is the
+  // lag nearest zero, within half the dominant wavelength of a either way.
+  const std::size_t reach = std::max<std::size_t>(1, n / (2 * dominant_mode(a, length).m));
+  std::size_t best = 0;
+  for (std::size_t j = 1; j < reach; ++j) {
+    if (c[j] > c[best]) best = j;
+    if (c[n - j] > c[best]) best = n - j;
+  }
+  real lag = static_cast<real>(best) + peak_offset(c, best, reach / 4);
+  if (lag > static_cast<real>(n) / 2) lag -= static_cast<real>(n);
+  return lag * length / static_cast<real>(n);
+}
+
+MeanError spacetime_speed(std::span<const real> t, std::span<const std::vector<real>> rows, real length) {
+  if (t.size() != rows.size() || t.size() < 3) throw std::invalid_argument("spacetime_speed: needs >= 3 profiles");
+  std::vector<real> x(t.size(), 0);
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    std::vector<real> a(rows[i - 1]), b(rows[i]);
+    x[i] = x[i - 1] + profile_shift(a, b, length);
+  }
+  const LineFit f = fit_line(t, x);
+  return {f.b, std::sqrt(f.var_b), t.size()};
+}
+
+MeanError growth_rate(std::span<const real> t, std::span<const real> amplitude) {
+  if (t.size() != amplitude.size() || t.size() < 3) throw std::invalid_argument("growth_rate: needs >= 3 amplitudes");
+  std::vector<real> y(amplitude.size());
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    if (!(amplitude[i] > 0)) throw std::invalid_argument("growth_rate: amplitudes must be > 0");
+    y[i] = std::log(amplitude[i]);
+  }
+  const LineFit f = fit_line(t, y);
+  return {f.b, std::sqrt(f.var_b), t.size()};
+}
+
+}  // namespace ripples

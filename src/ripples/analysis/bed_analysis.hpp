@@ -1,0 +1,58 @@
+// Analysis of the bed profile Z(x, t) (MODEL.md "What users measure", the paper's Figs. 1, 3, S1):
+// Fourier modes (FFTW), the wavelength from the dominant mode and from the autocorrelation, the
+// amplitude, the propagation speed from the phase drift of a mode and from the shift between
+// successive profiles, and the growth rate of a mode. Pure functions of sampled profiles: the
+// profile is Z at the centres of N columns of width L/N over the periodic length L.
+#pragma once
+
+#include <complex>
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "ripples/analysis/statistics.hpp"
+#include "ripples/core/real.hpp"
+
+namespace ripples {
+
+// Z^(k) for k = 0 .. N/2 (FFTW r2c), normalised so that Z(x) = A cos(2 pi m x / L + p) gives
+// |Z^(m)| = A / 2 (and Z^(0) the mean).
+std::vector<std::complex<real>> fourier_modes(std::span<const real> z);
+
+struct Mode {
+  std::size_t m = 0;     // mode number: wavenumber k = 2 pi m / L
+  real wavelength = 0;   // L / m
+  real amplitude = 0;    // 2 |Z^(m)|: the amplitude of the sinusoid
+  real phase = 0;        // arg Z^(m): Z ~ A cos(k x + phase) [rad]
+};
+// The mode of largest amplitude among m = 1 .. N/2 - 1.
+Mode dominant_mode(std::span<const real> z, real length);
+// Mode m of the profile.
+Mode mode(std::span<const real> z, real length, std::size_t m);
+
+// Wavelength from the circular autocorrelation C(s): the position of the maximum of its first
+// positive lobe after its first zero crossing, refined by a parabola through the three samples
+// around it. Returns 0 when there is none within half the length (no pattern).
+real autocorrelation_wavelength(std::span<const real> z, real length);
+
+// sqrt(2) times the rms of Z about its mean: the amplitude of a sinusoid of the same rms.
+real rms_amplitude(std::span<const real> z);
+
+// Propagation speed of mode m from its phase over time: for Z = A cos(k (x - c t) + p0), the
+// phase falls as -k c t; the phases are unwrapped and fitted by a straight line. Returns c and
+// its error (from the fit's residual scatter).
+MeanError phase_speed(std::span<const real> t, std::span<const real> phase, real k);
+
+// Shift of profile b against profile a (periodic): the lag within half the dominant wavelength of
+// a that maximises their circular cross-correlation, refined by a parabola [same units as length].
+real profile_shift(std::span<const real> a, std::span<const real> b, real length);
+
+// Propagation speed from a space-time diagram Z[t][x] (rows of N values): the cumulative shift of
+// each profile against the previous one, fitted by a straight line in t.
+MeanError spacetime_speed(std::span<const real> t, std::span<const std::vector<real>> rows, real length);
+
+// Growth rate sigma of a mode from |Z^(k)|(t) = A0 exp(sigma t): a straight-line fit of
+// log |Z^(k)| in t (amplitudes must be > 0), with its error.
+MeanError growth_rate(std::span<const real> t, std::span<const real> amplitude);
+
+}  // namespace ripples
