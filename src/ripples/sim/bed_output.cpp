@@ -1,0 +1,62 @@
+#include "ripples/sim/bed_output.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "ripples/analysis/bed_analysis.hpp"
+
+namespace ripples {
+
+BedRecorder::BedRecorder(const Config& cfg, RunOutput& out) : cfg_(cfg), out_(out) {}
+
+void BedRecorder::sample(const Simulation& sim) {
+  const std::vector<real>& z = sim.wind()->bed_elevation();
+  const real L = cfg_.domain.lx;
+  const Mode dom = dominant_mode(z, L);
+  const std::size_t mf = cfg_.bed.shape == BedShape::sine ? static_cast<std::size_t>(cfg_.bed.wavenumber_mode) : dom.m;
+  const Mode followed = mf < z.size() / 2 ? mode(z, L, mf) : dom;
+  out_.append_value("/bed_analysis/time", sim.time());
+  out_.append_value("/bed_analysis/wavelength_mode", dom.wavelength);
+  out_.append_value("/bed_analysis/wavelength_autocorrelation", autocorrelation_wavelength(z, L));
+  out_.append_value("/bed_analysis/amplitude", rms_amplitude(z));
+  out_.append_value("/bed_analysis/dominant_mode", static_cast<real>(dom.m));
+  out_.append_value("/bed_analysis/mode_amplitude", followed.amplitude);
+  out_.append_value("/bed_analysis/mode_phase", followed.phase);
+  t_.push_back(sim.time());
+  z_.push_back(z);
+}
+
+BedSummary BedRecorder::finish(real from) {
+  BedSummary s;
+  std::vector<real> t;
+  std::vector<std::vector<real>> rows;
+  for (std::size_t i = 0; i < t_.size(); ++i)
+    if (t_[i] + 1e-9 >= from) t.push_back(t_[i]), rows.push_back(z_[i]);
+  if (t.size() < 3) return s;
+  const real L = cfg_.domain.lx;
+  s.mode = cfg_.bed.shape == BedShape::sine ? static_cast<std::size_t>(cfg_.bed.wavenumber_mode)
+                                            : dominant_mode(rows.back(), L).m;
+  if (s.mode == 0 || s.mode >= rows.back().size() / 2) return s;
+  s.wavelength = L / static_cast<real>(s.mode);
+  std::vector<real> phase, amp;
+  for (const auto& r : rows) {
+    const Mode m = mode(r, L, s.mode);
+    phase.push_back(m.phase);
+    amp.push_back(m.amplitude);
+  }
+  const real k = 2 * std::numbers::pi_v<real> / s.wavelength;
+  s.speed_phase = phase_speed(t, phase, k);
+  s.speed_spacetime = spacetime_speed(t, rows, L);
+  bool positive = true;
+  for (real a : amp) positive = positive && a > 0;
+  if (positive) s.growth_rate = growth_rate(t, amp);
+  out_.write_array("/bed_analysis/summary/followed_mode", std::vector<real>{static_cast<real>(s.mode), s.wavelength});
+  out_.write_array("/bed_analysis/summary/speed_phase", std::vector<real>{s.speed_phase.mean, s.speed_phase.error});
+  out_.write_array("/bed_analysis/summary/speed_spacetime",
+                   std::vector<real>{s.speed_spacetime.mean, s.speed_spacetime.error});
+  out_.write_array("/bed_analysis/summary/growth_rate", std::vector<real>{s.growth_rate.mean, s.growth_rate.error});
+  return s;
+}
+
+}  // namespace ripples

@@ -1,0 +1,44 @@
+// Analyzer of the bed profile Z(x, t) (analysis/bed_analysis.hpp), sampled with the wind's
+// profiles (output.profile_interval). Time series in the run file:
+//   /bed_analysis/time (T)
+//   /bed_analysis/wavelength_mode (T)            L / m of the dominant Fourier mode [d]
+//   /bed_analysis/wavelength_autocorrelation (T) from the autocorrelation (0: no pattern) [d]
+//   /bed_analysis/amplitude (T)                  sqrt(2) rms of Z [d]
+//   /bed_analysis/dominant_mode (T)              its mode number m
+//   /bed_analysis/mode_amplitude, mode_phase (T) |Z^| x 2 and phase of the followed mode m_f
+// and at the end, /bed_analysis/summary/{followed_mode, speed_phase, speed_spacetime,
+// growth_rate} (value, error): the speed c from the phase drift of m_f and from the shifts
+// between successive profiles, and the growth rate sigma of m_f. The followed mode is the sine
+// bed's mode (bed.shape = "sine"), else the dominant mode of the last profile.
+#pragma once
+
+#include <vector>
+
+#include "ripples/analysis/statistics.hpp"
+#include "ripples/config/config.hpp"
+#include "ripples/io/run_output.hpp"
+#include "ripples/sim/simulation.hpp"
+
+namespace ripples {
+
+struct BedSummary {
+  std::size_t mode = 0;
+  real wavelength = 0;
+  MeanError speed_phase, speed_spacetime, growth_rate;
+};
+
+class BedRecorder {
+ public:
+  BedRecorder(const Config& cfg, RunOutput& out);
+  void sample(const Simulation& sim);
+  // Fits over the samples at t >= from (the speed and the growth rate); writes the summary.
+  BedSummary finish(real from);
+
+ private:
+  const Config& cfg_;
+  RunOutput& out_;
+  std::vector<real> t_;
+  std::vector<std::vector<real>> z_;
+};
+
+}  // namespace ripples

@@ -1,0 +1,59 @@
+#include "ripples/sim/dispersion.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace ripples {
+
+DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError erosion_rate, MeanError q_s) {
+  std::vector<real> k, y, s;
+  for (const GrowthPoint& p : points) {
+    if (!(p.k > 0) || !(p.sigma_error > 0) || !std::isfinite(p.sigma)) continue;
+    k.push_back(p.k);
+    y.push_back(p.sigma / p.k);
+    s.push_back(p.sigma_error / p.k);
+  }
+  if (k.size() < 3)
+    throw std::invalid_argument(fmt::format("dispersion fit: {} usable growth rates, at least 3 needed", k.size()));
+  if (!(erosion_rate.mean > 0) || !(q_s.mean > 0))
+    throw std::invalid_argument("dispersion fit: needs a positive erosion rate and flux");
+  const LineFit f = fit_line(k, y, s);  // y = alpha + (-beta) k
+  const real alpha = f.a, beta = -f.b;
+  DispersionFit r;
+  auto rel2 = [](MeanError m) { return (m.error / m.mean) * (m.error / m.mean); };
+  r.a.mean = alpha / erosion_rate.mean;
+  r.a.error = std::fabs(r.a.mean) * std::sqrt(f.var_a / (alpha * alpha) + rel2(erosion_rate));
+  r.b.mean = beta / q_s.mean;
+  r.b.error = std::fabs(r.b.mean) * std::sqrt(f.var_b / (beta * beta) + rel2(q_s));
+  // k* = alpha / (2 beta): d k*/d alpha = 1/(2 beta), d k*/d beta = -alpha/(2 beta^2), cov(alpha, beta) = -cov_ab.
+  r.k_max.mean = alpha / (2 * beta);
+  const real da = 1 / (2 * beta), db = -alpha / (2 * beta * beta);
+  r.k_max.error = std::sqrt(std::fmax(da * da * f.var_a + db * db * f.var_b - 2 * da * db * f.cov_ab, 0));
+  r.lambda_max.mean = 2 * std::numbers::pi_v<real> / r.k_max.mean;
+  r.lambda_max.error = r.lambda_max.mean * r.k_max.error / std::fabs(r.k_max.mean);
+  r.chi2 = f.chi2;
+  r.dof = k.size() - 2;
+  return r;
+}
+
+std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoint> points, MeanError erosion_rate,
+                            MeanError q_s) {
+  std::string t = "# Dispersion relation sigma = a phi_b k - b q_s k^2 (`ripples dispersion`, docs/ripples.md):\n"
+                  "# values with their standard errors; k in 1/d, sigma in sqrt(g/d), lambda in d.\n";
+  auto pair = [&](const char* n, MeanError m) { t += fmt::format("{} = [{:.10g}, {:.6g}]\n", n, m.mean, m.error); };
+  pair("a", fit.a);
+  pair("b", fit.b);
+  pair("k_max", fit.k_max);
+  pair("lambda_max", fit.lambda_max);
+  pair("erosion_rate", erosion_rate);
+  pair("q_s", q_s);
+  t += fmt::format("chi2 = {:.6g}\ndof = {}\n", fit.chi2, fit.dof);
+  for (const GrowthPoint& p : points)
+    t += fmt::format("\n[[point]]\nk = {:.10g}\nsigma = [{:.10g}, {:.6g}]\n", p.k, p.sigma, p.sigma_error);
+  return t;
+}
+
+}  // namespace ripples

@@ -1,0 +1,36 @@
+// The dispersion relation of the ripple instability (paper Eq. 3, Fig. 3): growth rates sigma(k)
+// measured on sinusoidal beds, fitted by sigma = a phi_b k - b q_s k^2, i.e. the straight line
+// sigma / k = a phi_b - b q_s k, weighted by the errors of sigma / k. phi_b is the
+// erosion/deposition rate and q_s the flux of the same wind (measured on those runs). The most
+// unstable wavenumber is k* = a phi_b / (2 b q_s), lambda* = 2 pi / k*, with errors from the fit's
+// covariance (delta method).
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ripples/analysis/statistics.hpp"
+#include "ripples/core/real.hpp"
+
+namespace ripples {
+
+struct GrowthPoint {
+  real k = 0;                        // [1/d]
+  real sigma = 0, sigma_error = 0;   // [sqrt(g/d)]
+};
+
+struct DispersionFit {
+  MeanError a, b;                    // dimensionless prefactors
+  MeanError k_max, lambda_max;       // most unstable wavenumber [1/d] and wavelength [d]
+  real chi2 = 0;
+  std::size_t dof = 0;
+};
+
+// erosion_rate (phi_b) and q_s with their errors, which add to the errors of a and b.
+DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError erosion_rate, MeanError q_s);
+
+std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoint> points, MeanError erosion_rate,
+                            MeanError q_s);
+
+}  // namespace ripples
