@@ -79,6 +79,10 @@ const std::vector<std::string> kAllKeys = {"domain.lx",
                                            "output.track_interval",
                                            "output.profile_interval",
                                            "output.average_start",
+                                           "output.checkpoint_interval",
+                                           "output.checkpoint_wall_interval",
+                                           "checks.interval",
+                                           "checks.max_overlap",
                                            "diagnostics.enabled",
                                            "diagnostics.every",
                                            "diagnostics.dz",
@@ -199,6 +203,10 @@ void expect_same(const Config& a, const Config& b) {
   EXPECT_EQ(a.output.track_interval, b.output.track_interval);
   EXPECT_EQ(a.output.profile_interval, b.output.profile_interval);
   EXPECT_EQ(a.output.average_start, b.output.average_start);
+  EXPECT_EQ(a.output.checkpoint_interval, b.output.checkpoint_interval);
+  EXPECT_EQ(a.output.checkpoint_wall_interval, b.output.checkpoint_wall_interval);
+  EXPECT_EQ(a.checks.interval, b.checks.interval);
+  EXPECT_EQ(a.checks.max_overlap, b.checks.max_overlap);
   EXPECT_EQ(a.diagnostics.enabled, b.diagnostics.enabled);
   EXPECT_EQ(a.diagnostics.every, b.diagnostics.every);
   EXPECT_EQ(a.diagnostics.dz, b.diagnostics.dz);
@@ -258,6 +266,9 @@ Config every_key_changed() {
   c.output.profile_interval = 0.25;
   c.output.average_start = 30;
   c.diagnostics = {false, 7, 0.3, -2.5, 10.5, 0.25, 6, 2.5, 0.2, 3};
+  c.output.checkpoint_interval = 2.5;
+  c.output.checkpoint_wall_interval = 30;
+  c.checks = {50, 0.4};
   // The wind is off, so that all three forcings (and u_threshold) may differ from their defaults
   // at once; a preset fixes density_ratio and reynolds to its own values.
   const WindConfig earth = parse("[wind]\npreset = \"earth\"\n").wind;

@@ -259,6 +259,18 @@ void fields(V& v, S& s) {
           {non_negative, "sqrt(d/g)", "between profiles (wind, stresses, volume fraction) and Z(x); 0 disables"});
   v.field("average_start", s.average_start,
           {non_negative, "sqrt(d/g)", "time-averaged profiles from this time on"});
+  v.field("checkpoint_interval", s.checkpoint_interval,
+          {non_negative, "sqrt(d/g)", "simulated time between checkpoints (DIR/checkpoint.h5); 0: none by time"});
+  v.field("checkpoint_wall_interval", s.checkpoint_wall_interval,
+          {non_negative, "s of wall time", "wall-clock time between checkpoints; 0: none by wall time"});
+}
+
+template <class V, Is<ChecksConfig> S>
+void fields(V& v, S& s) {
+  v.field("interval", s.interval,
+          {at_least(1), "-", "DEM steps between scans for NaN/Inf, grains out of the box, count and volume"});
+  v.field("max_overlap", s.max_overlap,
+          {positive, "d", "largest overlap allowed between two grains or a grain and the wall (every step)"});
 }
 
 template <class V, Is<DiagnosticsConfig> S>
@@ -289,6 +301,7 @@ void fields(V& v, S& s) {
   v.section("wind", s.wind);
   v.section("output", s.output);
   v.section("diagnostics", s.diagnostics);
+  v.section("checks", s.checks);
 }
 
 // ------------------------------------------------------------------------------------------------

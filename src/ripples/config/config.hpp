@@ -112,6 +112,8 @@ struct OutputConfig {
   real track_interval = 0.01;       // [sqrt(d/g)]
   real profile_interval = 1;         // [sqrt(d/g)] fluid and grain profiles, Z(x, t); 0 disables
   real average_start = 50;           // [sqrt(d/g)] time-averaged profiles from this time on
+  real checkpoint_interval = 10;     // [sqrt(d/g)] simulated time between checkpoints; 0: none by time
+  real checkpoint_wall_interval = 600;  // [s of wall time] between checkpoints; 0: none by wall time
 };
 
 // Transport diagnostics (MODEL.md "What users measure"), recorded when the wind blows.
@@ -130,6 +132,12 @@ struct DiagnosticsConfig {
   real block_time = 5;              // [sqrt(d/g)] length of the blocks for averages and error bars
 };
 
+// Numerical faults (docs/restart.md): checked while a run goes; a fault stops it with exit code 3.
+struct ChecksConfig {
+  std::uint64_t interval = 100;  // DEM steps between two scans of the grains (NaN/Inf, domain, count, volume)
+  real max_overlap = 0.6;       // [d] largest overlap of two grains (or a grain and the wall), checked every step
+};
+
 struct Config {
   DomainConfig domain;
   GrainSizeConfig grain_size;
@@ -140,6 +148,7 @@ struct Config {
   WindConfig wind;
   OutputConfig output;
   DiagnosticsConfig diagnostics;
+  ChecksConfig checks;
 };
 
 // Parses a TOML document. Throws ConfigError naming the key, the value and what is allowed for

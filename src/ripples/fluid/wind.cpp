@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "ripples/io/checkpoint.hpp"
 #include "ripples/physics/bed_elevation.hpp"
 #include "ripples/physics/coupled_column.hpp"
 #include "ripples/physics/sphere_slab.hpp"
@@ -62,6 +63,70 @@ Wind::Wind(const WindConfig& cfg, real lx, real height, real phi_b, real bed_sur
     sample_all(g, 1);
     solve();
   }
+}
+
+// The per-node arrays of the state, by name (one list saves and loads them).
+template <class Self, class F>
+void Wind::node_arrays(Self& w, F&& f) {
+  f("u", w.u_);
+  f("l", w.l_);
+  f("tau_p", w.tau_p_);
+  f("tau_f", w.tau_f_);
+  f("dtau_f", w.dtau_f_);
+  f("slope_sum", w.slope_sum_);
+  f("intercept_sum", w.intercept_sum_);
+  f("volume_sum", w.volume_sum_);
+  f("slope_avg", w.slope_avg_);
+  f("intercept_avg", w.intercept_avg_);
+  f("phi_avg", w.phi_avg_);
+  f("applied_sum", w.applied_sum_);
+}
+
+void Wind::save_state(StateOut& s) const {
+  s.put("u_star", params_.u_star);
+  s.put("ramp_time", cfg_.ramp_time);
+  s.put("phi_b", phi_b_);
+  s.put("t_on", t_on_);
+  s.put("u_star_now", u_star_now_);
+  s.put("z_bottom", z_bottom_);
+  s.put("n_uniform", static_cast<std::uint64_t>(n_uniform_));
+  s.put("top_cell", static_cast<std::uint64_t>(top_cell_));
+  s.put("applied_steps", applied_steps_);
+  s.put("steps_since_solve", steps_since_solve_);
+  s.put("solves", solves_);
+  s.put("shots", shots_);
+  s.put("z", std::span<const real>(z_));
+  s.put("bed_z", std::span<const real>(bed_z_));
+  node_arrays(*this, [&](const char* name, const std::vector<real>& v) { s.put(name, std::span<const real>(v)); });
+}
+
+Wind::Wind(const WindConfig& cfg, real lx, real dt, real gravity, const StateIn& s)
+    : cfg_(cfg), params_(make_wind_params(cfg)), lx_(lx), gravity_(gravity) {
+  params_.u_star = s.get_real("u_star");
+  cfg_.ramp_time = s.get_real("ramp_time");
+  fluid_ = {params_.rho_f(), params_.nu(), cfg.kappa, cfg.mixing_length_rc, cfg.mixing_length_seed};
+  drag_ = {params_.rho_f(), params_.nu()};
+  weight_ = std::min<real>(1, static_cast<real>(cfg.solve_every) * dt / cfg.averaging_time);
+  phi_b_ = s.get_real("phi_b");
+  t_on_ = s.get_real("t_on");
+  u_star_now_ = s.get_real("u_star_now");
+  z_bottom_ = s.get_real("z_bottom");
+  n_uniform_ = static_cast<std::size_t>(s.get_uint("n_uniform"));
+  top_cell_ = static_cast<std::size_t>(s.get_uint("top_cell"));
+  applied_steps_ = s.get_uint("applied_steps");
+  steps_since_solve_ = s.get_uint("steps_since_solve");
+  solves_ = s.get_uint("solves");
+  shots_ = s.get_uint("shots");
+  z_ = s.get_reals("z");
+  const std::size_t n = z_.size();
+  if (n < 3 || n_uniform_ < 1 || n_uniform_ > n - 1 || top_cell_ > n - 1)
+    s.fail(fmt::format("a fluid grid of {} nodes with {} uniform and top cell {} is not a valid wind state", n,
+                       n_uniform_, top_cell_));
+  node_arrays(*this, [&](const char* name, std::vector<real>& v) { s.get(name, v, n); });
+  const auto ncol = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(lx / cfg.bed_dx)));
+  s.get("bed_z", bed_z_, ncol);
+  column_volume_.assign(ncol, 0);
+  bed_now_.assign(ncol, 0);
 }
 
 void Wind::discard_samples() {

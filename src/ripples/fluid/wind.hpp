@@ -19,6 +19,9 @@
 
 namespace ripples {
 
+class StateOut;
+class StateIn;
+
 // The control parameters in simulation units.
 struct WindParams {
   real density_ratio = 500;  // s
@@ -41,6 +44,13 @@ class Wind {
   // the box leaves no room for the column above its bottom.
   Wind(const WindConfig& cfg, real lx, real height, real phi_b, real bed_surface, real dt,
        real gravity, const Grains& g, real t_on = 0);
+  // Restores a wind saved by save_state, as it was then, bit for bit (no start-up solve). cfg, lx,
+  // dt and gravity are those of the run (the derived constants are recomputed from them); the
+  // saved grid and arrays must have the sizes cfg gives (IoError naming the checkpoint otherwise).
+  Wind(const WindConfig& cfg, real lx, real dt, real gravity, const StateIn& state);
+  // Everything that evolves: the fluid profiles, the running averages and the sums since the last
+  // solve, Z(x), the counters and u_* (docs/restart.md).
+  void save_state(StateOut& state) const;
   // Forgets the samples taken so far (the forces evaluated when the wind is switched on).
   void discard_samples();
 
@@ -87,6 +97,8 @@ class Wind {
   static constexpr std::size_t kMaxCachedCells = 64;  // slab volumes kept per grain in fluid_force
   real z_bottom_ = 0;
   void solve();
+  template <class Self, class F>
+  static void node_arrays(Self& w, F&& f);  // the per-node state arrays, by name
 
   WindConfig cfg_;
   WindParams params_;

@@ -2,12 +2,26 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 
 namespace ripples::h5 {
 namespace {
+
+// HDF5 registers an atexit handler that closes every file still open. A file whose close failed
+// (a full disk) stays half-open, and that handler then crashes in H5F__close_cb (HDF5 1.10.8):
+// the process would die with SIGSEGV after reporting the error. Every file here is closed by its
+// owner (RAII), so the handler is not needed; H5dont_atexit must run before any other HDF5 call,
+// hence at static initialisation.
+const bool kNoAtexitHandler = [] {
+  H5dont_atexit();
+  return true;
+}();
 
 // HDF5 prints its error stack to stderr by default; we report through IoError instead.
 void silence_hdf5() {
@@ -55,14 +69,14 @@ void write_attr_of(const File& f, hid_t obj, const char* name, hid_t type, const
   f.check(H5Awrite(a, type, value), what);
 }
 
-// Opens a scalar attribute of / and checks its type class is one of `a` or `b`.
+// Opens a scalar attribute of obj and checks its type class is one of `a` or `b`.
 struct OpenAttr {
   Id attr, type;
 };
-OpenAttr open_attr(const File& f, const char* name, H5T_class_t a, H5T_class_t b) {
+OpenAttr open_attr(const File& f, hid_t obj, const char* name, H5T_class_t a, H5T_class_t b) {
   const std::string what = fmt::format("cannot read attribute {}", name);
-  if (f.check(H5Aexists(f, name), what) == 0) f.fail(fmt::format("missing attribute {}", name));
-  Id attr(f.check(H5Aopen(f, name, H5P_DEFAULT), what), H5Aclose);
+  if (f.check(H5Aexists(obj, name), what) == 0) f.fail(fmt::format("missing attribute {}", name));
+  Id attr(f.check(H5Aopen(obj, name, H5P_DEFAULT), what), H5Aclose);
   Id type(f.check(H5Aget_type(attr), what), H5Tclose);
   Id space(f.check(H5Aget_space(attr), what), H5Sclose);
   const H5T_class_t c = H5Tget_class(type);
@@ -77,6 +91,16 @@ File File::create(const std::string& path) {
   silence_hdf5();
   const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (id < 0) h5::fail(path, "cannot create HDF5 file");
+  return File(id, path);
+}
+
+File File::open_write(const std::string& path) {
+  silence_hdf5();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) h5::fail(path, "no such file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) h5::fail(path, "not an HDF5 file");
+  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (id < 0) h5::fail(path, "cannot open HDF5 file for writing");
   return File(id, path);
 }
 
@@ -96,6 +120,26 @@ void File::fail(const std::string& what) const {
 
 void File::flush() const {
   check(H5Fflush(id_, H5F_SCOPE_LOCAL), "cannot flush");
+}
+
+void File::sync() const {
+  flush();
+  void* handle = nullptr;
+  check(H5Fget_vfd_handle(id_, H5P_DEFAULT, &handle), "cannot get the file descriptor");
+  if (!handle || ::fsync(*static_cast<int*>(handle)) != 0)
+    fail(fmt::format("cannot fsync: {}", std::strerror(errno)));
+}
+
+void File::hold_metadata_until_flush() const {
+  const std::string what = "cannot configure the metadata cache";
+  H5AC_cache_config_t c;
+  c.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+  check(H5Fget_mdc_config(id_, &c), what);
+  c.evictions_enabled = false;
+  c.incr_mode = H5C_incr__off;
+  c.flash_incr_mode = H5C_flash_incr__off;
+  c.decr_mode = H5C_decr__off;
+  check(H5Fset_mdc_config(id_, &c), what);
 }
 
 void File::close() {
@@ -195,9 +239,13 @@ bool exists(const File& f, const std::string& name) {
   }
 }
 
-std::string read_string_attr(const File& f, const char* name) {
+std::string read_string_attr(const File& f, const char* name) { return read_string_attr(f, f, name); }
+double read_double_attr(const File& f, const char* name) { return read_double_attr(f, f, name); }
+std::int64_t read_int_attr(const File& f, const char* name) { return read_int_attr(f, f, name); }
+
+std::string read_string_attr(const File& f, hid_t obj, const char* name) {
   const std::string what = fmt::format("cannot read attribute {}", name);
-  const OpenAttr a = open_attr(f, name, H5T_STRING, H5T_STRING);
+  const OpenAttr a = open_attr(f, obj, name, H5T_STRING, H5T_STRING);
   const H5T_cset_t cset = H5Tget_cset(a.type);
   if (f.check(H5Tis_variable_str(a.type), what) > 0) {
     char* p = nullptr;
@@ -212,18 +260,110 @@ std::string read_string_attr(const File& f, const char* name) {
   return s;
 }
 
-double read_double_attr(const File& f, const char* name) {
+double read_double_attr(const File& f, hid_t obj, const char* name) {
   double v = 0;
-  const OpenAttr a = open_attr(f, name, H5T_FLOAT, H5T_INTEGER);
+  const OpenAttr a = open_attr(f, obj, name, H5T_FLOAT, H5T_INTEGER);
   f.check(H5Aread(a.attr, H5T_NATIVE_DOUBLE, &v), fmt::format("cannot read attribute {}", name));
   return v;
 }
 
-std::int64_t read_int_attr(const File& f, const char* name) {
+std::int64_t read_int_attr(const File& f, hid_t obj, const char* name) {
   std::int64_t v = 0;
-  const OpenAttr a = open_attr(f, name, H5T_INTEGER, H5T_INTEGER);
+  const OpenAttr a = open_attr(f, obj, name, H5T_INTEGER, H5T_INTEGER);
   f.check(H5Aread(a.attr, H5T_NATIVE_INT64, &v), fmt::format("cannot read attribute {}", name));
   return v;
+}
+
+std::uint64_t read_uint_attr(const File& f, hid_t obj, const char* name) {
+  std::uint64_t v = 0;
+  const OpenAttr a = open_attr(f, obj, name, H5T_INTEGER, H5T_INTEGER);
+  if (H5Tget_sign(a.type) == H5T_SGN_2) {
+    std::int64_t s = 0;
+    f.check(H5Aread(a.attr, H5T_NATIVE_INT64, &s), fmt::format("cannot read attribute {}", name));
+    if (s < 0) f.fail(fmt::format("attribute {} = {} is negative", name, s));
+    return static_cast<std::uint64_t>(s);
+  }
+  f.check(H5Aread(a.attr, H5T_NATIVE_UINT64, &v), fmt::format("cannot read attribute {}", name));
+  return v;
+}
+
+bool attr_exists(const File& f, hid_t obj, const char* name) {
+  return f.check(H5Aexists(obj, name), fmt::format("cannot look up attribute {}", name)) > 0;
+}
+
+void delete_attr(const File& f, hid_t obj, const char* name) {
+  f.check(H5Adelete(obj, name), fmt::format("cannot delete attribute {}", name));
+}
+
+std::vector<std::string> attr_names(const File& f, hid_t obj) {
+  std::vector<std::string> names;
+  hsize_t idx = 0;
+  f.check(H5Aiterate2(
+              obj, H5_INDEX_NAME, H5_ITER_INC, &idx,
+              [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
+                static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+                return 0;
+              },
+              &names),
+          "cannot list attributes");
+  return names;
+}
+
+Id open_group(const File& f, const std::string& name) {
+  if (!exists(f, name)) f.fail("missing group " + name);
+  return Id(f.check(H5Gopen2(f, name.c_str(), H5P_DEFAULT), "cannot open group " + name), H5Gclose);
+}
+
+Id open_dataset(const File& f, const std::string& name) {
+  if (!exists(f, name)) f.fail("missing dataset " + name);
+  return Id(f.check(H5Dopen2(f, name.c_str(), H5P_DEFAULT), "cannot open dataset " + name), H5Dclose);
+}
+
+std::vector<hsize_t> extent(const File& f, hid_t dset, const std::string& name) {
+  const std::string what = "cannot read the shape of " + name;
+  Id space(f.check(H5Dget_space(dset), what), H5Sclose);
+  const int rank = f.check(H5Sget_simple_extent_ndims(space), what);
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  if (rank > 0) f.check(H5Sget_simple_extent_dims(space, dims.data(), nullptr), what);
+  return dims;
+}
+
+void set_rows(const File& f, hid_t dset, const std::string& name, hsize_t rows) {
+  std::vector<hsize_t> dims = extent(f, dset, name);
+  if (dims.empty()) f.fail(name + " is a scalar, not an extendible dataset");
+  dims[0] = rows;
+  f.check(H5Dset_extent(dset, dims.data()), "cannot resize " + name);
+}
+
+void remove(const File& f, const std::string& name) {
+  f.check(H5Ldelete(f, name.c_str(), H5P_DEFAULT), "cannot delete " + name);
+}
+
+std::vector<std::string> list_objects(const File& f) {
+  std::vector<std::string> names;
+  f.check(H5Lvisit(
+              f, H5_INDEX_NAME, H5_ITER_INC,
+              [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
+                static_cast<std::vector<std::string>*>(out)->push_back(std::string("/") + name);
+                return 0;
+              },
+              &names),
+          "cannot list the objects");
+  return names;
+}
+
+std::string read_string(const File& f, const std::string& name) {
+  const std::string what = "cannot read " + name;
+  Id d = open_dataset(f, name);
+  Id type(f.check(H5Dget_type(d), what), H5Tclose);
+  Id space(f.check(H5Dget_space(d), what), H5Sclose);
+  if (H5Tget_class(type) != H5T_STRING || f.check(H5Tis_variable_str(type), what) <= 0 ||
+      f.check(H5Sget_simple_extent_npoints(space), what) != 1)
+    f.fail(name + " is not a scalar variable-length string");
+  char* p = nullptr;
+  f.check(H5Dread(d, string_type(f, H5T_VARIABLE, H5Tget_cset(type)), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p), what);
+  const std::unique_ptr<char, herr_t (*)(void*)> owned(p, H5free_memory);
+  return p ? std::string(p) : std::string();
 }
 
 template <class T>
@@ -239,6 +379,11 @@ std::vector<T> read_vector(const File& f, const std::string& name) {
                        expected == H5T_FLOAT ? "floating-point" : "integer"));
   hsize_t n = 0;
   f.check(H5Sget_simple_extent_dims(space, &n, nullptr), what);
+  // A corrupt or hostile file may claim any length: refuse one its stored data cannot hold (we
+  // never compress, so a dataset's storage holds all its values) before allocating for it.
+  const hsize_t stored = H5Dget_storage_size(d);
+  if (n > 0 && n > stored / sizeof(T))
+    f.fail(fmt::format("{} claims {} values but stores {} bytes: the file is corrupt", name, n, stored));
   std::vector<T> v(n);
   if (n > 0) f.check(H5Dread(d, native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), what);
   return v;

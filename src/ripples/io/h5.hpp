@@ -53,6 +53,7 @@ class File {
  public:
   static File create(const std::string& path);     // truncates
   static File open_read(const std::string& path);  // read-only; refuses a missing or non-HDF5 file
+  static File open_write(const std::string& path);  // read-write; refuses a missing or non-HDF5 file
   const std::string& path() const { return path_; }
   operator hid_t() const { return id_; }  // NOLINT(google-explicit-constructor)
 
@@ -65,6 +66,13 @@ class File {
     return result;
   }
   void flush() const;
+  // H5Fflush, then fsync of the file: on disk even if the machine stops (sec2 driver only).
+  void sync() const;
+  // The metadata cache writes nothing to the file between two flushes (no evictions), so that a
+  // process killed between flushes leaves the file as it was at the last one, plus raw data in
+  // space that the metadata on disk does not reference. The cache then holds all the metadata
+  // touched since the file was opened (kilobytes per dataset).
+  void hold_metadata_until_flush() const;
   void close();  // closes now and reports a failure, which the destructor cannot
 
  private:
@@ -115,6 +123,26 @@ bool exists(const File& f, const std::string& name);  // checks every component 
 std::string read_string_attr(const File& f, const char* name);
 double read_double_attr(const File& f, const char* name);
 std::int64_t read_int_attr(const File& f, const char* name);
+// The same on any object (a group or dataset opened with open_group / open_dataset).
+std::string read_string_attr(const File& f, hid_t obj, const char* name);
+double read_double_attr(const File& f, hid_t obj, const char* name);
+std::int64_t read_int_attr(const File& f, hid_t obj, const char* name);
+std::uint64_t read_uint_attr(const File& f, hid_t obj, const char* name);  // refuses a negative one
+bool attr_exists(const File& f, hid_t obj, const char* name);
+void delete_attr(const File& f, hid_t obj, const char* name);
+std::vector<std::string> attr_names(const File& f, hid_t obj);
+Id open_group(const File& f, const std::string& name);
+Id open_dataset(const File& f, const std::string& name);
+// A scalar variable-length string dataset (write_string).
+std::string read_string(const File& f, const std::string& name);
+// The current dimensions of dset (named name, for the messages).
+std::vector<hsize_t> extent(const File& f, hid_t dset, const std::string& name);
+// Sets the first dimension of an extendible dataset (cuts rows off, or adds fill rows).
+void set_rows(const File& f, hid_t dset, const std::string& name, hsize_t rows);
+// Unlinks an object (a group with everything in it).
+void remove(const File& f, const std::string& name);
+// The absolute paths of every object in the file, parents before children.
+std::vector<std::string> list_objects(const File& f);
 // A 1-D dataset of the class of T (integer or float), converted to T.
 template <class T>
 std::vector<T> read_vector(const File& f, const std::string& name);

@@ -29,6 +29,9 @@
 
 namespace ripples {
 
+class StateOut;
+class StateIn;
+
 // Raised for a file that cannot be written, or a bed file that is missing, unreadable, corrupt,
 // truncated or not a ripples bed.
 struct IoError : std::runtime_error {
@@ -40,6 +43,17 @@ class RunOutput {
   // Creates (truncates) path. series_names are the time-series columns, the first one "time".
   RunOutput(const std::string& path, const std::string& config_toml,
             std::vector<std::string> series_names);
+  // Reopens the run file of a resumed run and cuts it back to the state saved by save_state:
+  // the extendible datasets to their row counts then, the snapshots to their number then, and
+  // every object and root attribute written after it (rows, snapshots, the end-of-run averages)
+  // removed, so that the resumed run writes them again. /config is replaced by config_toml if it
+  // differs (a resume with another time.duration). Throws IoError if the file lacks what the
+  // state names (it was damaged or replaced).
+  // After it, write_array, write_attribute and set_tracks for a name that exists check that
+  // the value is the same (IoError otherwise) and write nothing: the recorders of a resumed run
+  // are constructed as for a new one.
+  RunOutput(const std::string& path, const std::string& config_toml, std::vector<std::string> series_names,
+            const StateIn& state);
   ~RunOutput();
   RunOutput(const RunOutput&) = delete;
   RunOutput& operator=(const RunOutput&) = delete;
@@ -63,6 +77,12 @@ class RunOutput {
   // A float64 attribute on the root group (a derived parameter, a unit conversion).
   void write_attribute(const std::string& name, real value);
   void flush();  // H5Fflush: everything written so far is readable if the process dies
+  // flush() and fsync: on disk even if the machine stops. Between two flushes nothing is written
+  // to the file's metadata (File::hold_metadata_until_flush), so a process killed at any moment
+  // leaves the file as it was at the last flush, readable.
+  void sync();
+  // What a resumed run needs to cut the file back to this moment (checkpoint group "run_output").
+  void save_state(StateOut& state) const;
 
   const std::string& path() const;
   std::size_t snapshot_count() const;

@@ -13,6 +13,7 @@ void ProgressMeter::update(real sim_time, real t_end, std::uint64_t steps, std::
   if (!started_) {
     start_ = last_ = now;
     steps0_ = steps;
+    t0_ = sim_time;
     started_ = true;
     return;
   }
@@ -22,8 +23,8 @@ void ProgressMeter::update(real sim_time, real t_end, std::uint64_t steps, std::
   const double wall = std::chrono::duration<double>(now - start_).count();
   const double rate = wall > 0 ? static_cast<double>(steps - steps0_) / wall : 0;
   std::string eta = "";
-  if (t_end > 0 && sim_time > 0 && wall > 0) {
-    const double left = wall / sim_time * (t_end - sim_time);  // sim_time counted from this stage
+  if (t_end > 0 && sim_time > t0_ && wall > 0) {
+    const double left = wall / (sim_time - t0_) * (t_end - sim_time);
     eta = fmt::format(" | left {:.0f} s", left > 0 ? left : 0);
   }
   fmt::print(stderr, "[{}] t = {:.2f}{} sqrt(d/g) | wall {:.1f} s | {:.3g} steps/s | {:.3g} particle-steps/s{}\n",

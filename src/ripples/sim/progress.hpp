@@ -22,6 +22,7 @@ class ProgressMeter {
   real interval_;
   Clock::time_point start_, last_;
   std::uint64_t steps0_ = 0;
+  real t0_ = 0;  // simulated time of the first update (a resumed run starts later)
   bool started_ = false;
 };
 

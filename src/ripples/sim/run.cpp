@@ -1,26 +1,40 @@
 #include "ripples/sim/run.hpp"
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <optional>
+#include <sstream>
 #include <unordered_map>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include <fmt/format.h>
 
 #include "ripples/analysis/bed_profile.hpp"
 #include "ripples/analysis/transport.hpp"
+#include "ripples/io/checkpoint.hpp"
 #include "ripples/io/run_output.hpp"
 #include "ripples/setup/bed.hpp"
+#include "ripples/sim/faults.hpp"
 #include "ripples/sim/progress.hpp"
 #include "ripples/sim/simulation.hpp"
 #include "ripples/sim/wind_output.hpp"
+#include "ripples/version.hpp"
 
 namespace ripples {
 
 namespace {
 
 namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kCheckpointName = "checkpoint.h5";
 
 const char* floor_name(FloorKind f) { return f == FloorKind::rough ? "rough" : "flat"; }
 
@@ -33,6 +47,20 @@ void ensure_writable_dir(const std::string& dir) {
   if (!f) throw IoError(fmt::format("output.dir = \"{}\" is not writable", dir));
   f.close();
   fs::remove(probe, ec);
+}
+
+// Writes a text file through a temporary file and a rename (a reader sees the old or the new one).
+void write_text_file(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << text;
+    f.close();
+    if (!f) throw IoError(fmt::format("cannot write {}", tmp.string()));
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw IoError(fmt::format("cannot rename {} to {}: {}", tmp.string(), path.string(), ec.message()));
 }
 
 Bed build_initial(const Config& cfg) {
@@ -71,6 +99,334 @@ struct Trigger {
   }
 };
 
+int thread_count() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+// ---- SIGINT and SIGTERM: a flag read at the end of every step. SA_RESETHAND: a second signal
+// takes its default action (a second Ctrl-C stops at once; the last complete checkpoint stays).
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+
+extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig, std::memory_order_relaxed); }
+
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    // A signal the process was started ignoring stays ignored (the convention: a shell starts
+    // background jobs with SIGINT ignored, nohup with SIGHUP).
+    sigaction(SIGINT, nullptr, &old_int_);
+    sigaction(SIGTERM, nullptr, &old_term_);
+    if (old_int_.sa_handler != SIG_IGN) sigaction(SIGINT, &sa, nullptr);
+    if (old_term_.sa_handler != SIG_IGN) sigaction(SIGTERM, &sa, nullptr);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  static int received() { return g_stop_signal.load(std::memory_order_relaxed); }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+const char* signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal"; }
+
+// A part of the run with state of its own, saved in /parts/<name> of the checkpoint.
+struct StatePart {
+  std::string name;
+  std::function<void(StateOut&)> save;
+  std::function<void(const StateIn&)> load;
+};
+template <class T>
+StatePart state_part(std::string name, T& part) {
+  return {std::move(name), [&part](StateOut& s) { part.save_state(s); },
+          [&part](const StateIn& s) { part.load_state(s); }};
+}
+
+// The first differing line of two TOML texts, for the message of a changed configuration.
+std::string first_difference(const std::string& a, const std::string& b) {
+  std::istringstream ia(a), ib(b);
+  std::string la, lb, section;
+  while (true) {
+    const bool ga = static_cast<bool>(std::getline(ia, la)), gb = static_cast<bool>(std::getline(ib, lb));
+    if (!ga && !gb) return "";
+    if (!ga || !gb || la != lb)
+      return fmt::format("{}now \"{}\", at the checkpoint \"{}\"", section.empty() ? "" : "in " + section + ": ",
+                         ga ? la : "(end)", gb ? lb : "(end)");
+    if (!la.empty() && la[0] == '[') section = la;
+  }
+}
+
+// One run being stepped: the simulation, its output, the analyzers and the triggers.
+class Driver {
+ public:
+  Driver(const Config& cfg, std::string dir, std::string toml) : cfg_(cfg), dir_(std::move(dir)), toml_(std::move(toml)) {
+    res_.dir = dir_;
+    res_.run_file = (fs::path(dir_) / "run.h5").string();
+    res_.bed_file = (fs::path(dir_) / "bed.h5").string();
+  }
+
+  // A new run from the initial grains.
+  void start(Bed bed) {
+    tracked_ = track_indices(cfg_, bed.grains);
+    const SimParams params = make_sim_params(cfg_, bed.grains);
+    bed_ = initial_bed_measure(cfg_, bed.grains);
+    sim_ = std::make_unique<Simulation>(std::move(bed.grains), params, bed.springs);
+    if (cfg_.wind.enabled) {
+      sim_->enable_wind(cfg_.wind, bed_.phi_b, bed_.surface);
+      const WindParams& w = sim_->wind()->params();
+      fmt::print(stderr, "[wind] s = {:.6g}, R = {:.4g}, u_* = {:.4g} sqrt(g d) (Shields {:.4g}), rho_f = {:.4g} m/d^3, "
+                 "nu = {:.4g} d sqrt(g d), phi_b = {:.3f}, bed surface at {:.2f} d{}\n",
+                 w.density_ratio, w.reynolds, w.u_star, w.shields(), w.rho_f(), w.nu(), bed_.phi_b, bed_.surface,
+                 cfg_.wind.ramp_time > 0 ? fmt::format(", ramped over {} sqrt(d/g)", cfg_.wind.ramp_time) : "");
+    }
+    out_ = std::make_unique<RunOutput>(res_.run_file, toml_, columns());
+    make_analyzers();
+    checker_.emplace(cfg_, *sim_);
+    checker_->scan(*sim_);
+  }
+
+  // A run continued from a checkpoint (read by the caller).
+  void resume(const StateIn& root) {
+    const StateIn simulation = root.group("simulation");
+    const StateIn grains = simulation.group("grains");
+    // dt from the configuration and the grains, as a new run computes it (checked against the
+    // checkpoint's in the Simulation constructor).
+    Grains probe;
+    probe.radius = grains.get_reals("radius");
+    probe.x.assign(probe.radius.size(), 0);  // size() counts x
+    const SimParams params = make_sim_params(cfg_, probe);
+    sim_ = std::make_unique<Simulation>(simulation, params, cfg_.wind.enabled ? &cfg_.wind : nullptr);
+    tracked_ = track_indices(cfg_, sim_->grains());
+    const StateIn parts = root.group("parts");
+    const StateIn driver = parts.group("driver");
+    bed_.phi_b = driver.get_real("phi_b");
+    bed_.surface = driver.get_real("bed_surface");
+    out_ = std::make_unique<RunOutput>(res_.run_file, toml_, columns(), root.group("run_output"));
+    make_analyzers();
+    for (const StatePart& p : state_parts()) p.load(parts.group(p.name));
+    sim_->restore_collisions(simulation);  // after the recorders' constructors, which may clear the log
+    checker_.emplace(cfg_, *sim_);
+    checker_->scan(*sim_);
+    last_checkpoint_step_ = sim_->step_count();
+    last_checkpoint_time_ = sim_->time();
+  }
+
+  // Steps to cfg.time.duration, or until SIGINT or SIGTERM.
+  RunResult run(const RunHooks& hooks, bool resumed) {
+    const real dt = sim_->params().dt;
+    const std::uint64_t nsteps = static_cast<std::uint64_t>(std::llround(cfg_.time.duration / dt));
+    const std::size_t n_grains = sim_->grains().size();
+    if (resumed)
+      fmt::print(stderr, "[resume] {} grains, dt = {:.4g} sqrt(d/g), from t = {:.6g} (step {}) to t = {} ({} steps)\n",
+                 n_grains, dt, sim_->time(), sim_->step_count(), cfg_.time.duration, nsteps);
+    else
+      fmt::print(stderr, "[run] {} grains, dt = {:.4g} sqrt(d/g), {} steps to t = {}\n", n_grains, dt, nsteps,
+                 cfg_.time.duration);
+    ProgressMeter meter("run", cfg_.output.progress_interval);
+    const auto t0 = Clock::now();
+    last_wall_checkpoint_ = t0;
+    const StopSignals signals;
+    meter.update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains);
+    if (!resumed) {
+      analyze();
+      // The first checkpoint, at t = 0 (the time trigger advances past it).
+      if (checkpoints_trigger_.due(sim_->time()) || cfg_.output.checkpoint_wall_interval > 0) checkpoint();
+    }
+    try {
+      while (sim_->step_count() < nsteps && StopSignals::received() == 0) {
+        step();
+        if (hooks.after_step) hooks.after_step(*sim_);
+        checker_->after_step(*sim_);
+        analyze();
+        meter.update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains);
+        if (checkpoint_due()) checkpoint();
+      }
+    } catch (const NumericalFault& e) {
+      if (last_checkpoint_step_ == UINT64_MAX)
+        throw NumericalFault(fmt::format("{} The run stopped before its first checkpoint "
+                                         "(output.checkpoint_interval and checkpoint_wall_interval are 0).", e.what()));
+      throw NumericalFault(fmt::format("{} The run stopped; its last checkpoint, at t = {:.6g} (step {}), is kept in {}",
+                                       e.what(), last_checkpoint_time_, last_checkpoint_step_,
+                                       (fs::path(dir_) / kCheckpointName).string()));
+    }
+    res_.stopped_by_signal = StopSignals::received();
+    // The state at the end (or at the signal) is checkpointed before the end-of-run output, so a
+    // resumed run with a longer time.duration cuts that output off and writes it at its own end.
+    if (last_checkpoint_step_ != sim_->step_count()) checkpoint();
+    if (res_.stopped_by_signal) {
+      out_->sync();
+      fmt::print(stderr, "[run] stopped by {} at t = {:.6g} (step {})\n", signal_name(res_.stopped_by_signal),
+                 sim_->time(), sim_->step_count());
+    } else {
+      meter.update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains, true);
+      if (cfg_.output.snapshot_interval > 0 && last_snapshot_step_ != sim_->step_count())
+        out_->write_snapshot(sim_->step_count(), sim_->time(), sim_->grains());
+      if (wind_out_) wind_out_->finish();
+      out_->sync();
+    }
+    res_.steps = sim_->step_count();
+    res_.sim_time = sim_->time();
+    res_.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    res_.max_overlap = checker_->max_overlap_seen();
+    fmt::print(stderr, "[run] largest overlap {:.4g} d (at t = {:.6g}; checks.max_overlap = {} d); {} checkpoints in "
+               "{:.3g} s\n", checker_->max_overlap_seen(), checker_->max_overlap_time(), cfg_.checks.max_overlap,
+               res_.checkpoints, res_.checkpoint_seconds);
+    return res_;
+  }
+
+ private:
+  std::vector<std::string> columns() const {
+    std::vector<std::string> c = {"time", "step", "kinetic_energy", "potential_energy", "elastic_energy",
+                                  "contacts", "max_overlap"};
+    if (cfg_.wind.enabled) {
+      c.push_back("q_s");
+      c.push_back("u_star");
+    }
+    return c;
+  }
+
+  void make_analyzers() {
+    if (!tracked_.empty()) out_->set_tracks(cfg_.output.track);
+    if (cfg_.wind.enabled) wind_out_.emplace(cfg_, *sim_, *out_);
+  }
+
+  // Every part with state beyond the simulation and the run file, in /parts/<name>. A new
+  // recorder with save_state(StateOut&) const and load_state(const StateIn&) adds one line here.
+  std::vector<StatePart> state_parts() {
+    std::vector<StatePart> p;
+    p.push_back(state_part("driver", *this));
+    if (wind_out_) p.push_back(state_part("wind_recorder", *wind_out_));
+    return p;
+  }
+
+ public:  // for state_part
+  // The triggers of the analyzers and of the checkpoints; the bed measure the analyzers use.
+  void save_state(StateOut& s) const {
+    s.put("series_next", series_.next);
+    s.put("snapshots_next", snaps_.next);
+    s.put("tracks_next", tracks_.next);
+    s.put("profiles_next", profiles_.next);
+    s.put("checkpoints_next", checkpoints_trigger_.next);
+    s.put("last_snapshot_step", last_snapshot_step_);
+    s.put("phi_b", bed_.phi_b);
+    s.put("bed_surface", bed_.surface);
+  }
+  void load_state(const StateIn& s) {
+    series_.next = s.get_real("series_next");
+    snaps_.next = s.get_real("snapshots_next");
+    tracks_.next = s.get_real("tracks_next");
+    profiles_.next = s.get_real("profiles_next");
+    checkpoints_trigger_.next = s.get_real("checkpoints_next");
+    last_snapshot_step_ = s.get_uint("last_snapshot_step");
+  }
+
+ private:
+  void step() {
+    try {
+      sim_->step();
+    } catch (const NumericalFault&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      // A failure inside the step (the wind's solve on non-finite drag, say): a fault in the
+      // grains explains it better.
+      if (auto f = checker_->find(*sim_)) checker_->fail(*sim_, *f, fmt::format(" It made the step fail: {}.", e.what()));
+      throw;
+    }
+  }
+
+  void analyze() {
+    Simulation& sim = *sim_;
+    const real t = sim.time();
+    if (series_.due(t)) {
+      const Energy e = sim.energy();
+      std::vector<real> row = {t, static_cast<real>(sim.step_count()), e.kinetic, e.potential, e.elastic,
+                               static_cast<real>(sim.last_contacts().contacts), sim.last_contacts().max_overlap};
+      if (const Wind* w = sim.wind()) {
+        row.push_back(sediment_flux(sim.grains(), cfg_.domain.lx, w->phi_b()));
+        row.push_back(w->current_u_star());
+      }
+      out_->append_row(row);
+    }
+    if (snaps_.due(t)) {
+      out_->write_snapshot(sim.step_count(), t, sim.grains());
+      out_->flush();
+      last_snapshot_step_ = sim.step_count();
+    }
+    if (!tracked_.empty() && tracks_.due(t)) out_->append_track_sample(t, sim.grains(), tracked_);
+    if (wind_out_ && profiles_.due(t)) wind_out_->sample(sim);
+  }
+
+  bool checkpoint_due() {
+    const bool by_time = checkpoints_trigger_.due(sim_->time());
+    if (by_time) return true;
+    if (cfg_.output.checkpoint_wall_interval <= 0) return false;
+    return std::chrono::duration<double>(Clock::now() - last_wall_checkpoint_).count() >=
+           cfg_.output.checkpoint_wall_interval;
+  }
+
+  // run.h5 on disk first (so that it holds at least the rows the checkpoint counts), then the
+  // checkpoint through a temporary file and a rename. Never with a fault in the state.
+  void checkpoint() {
+    const auto w0 = Clock::now();
+    checker_->scan(*sim_);
+    out_->sync();
+    const std::string path = (fs::path(dir_) / kCheckpointName).string();
+    CheckpointWriter writer(path);
+    StateOut root = writer.root();
+    root.put("time", sim_->time());
+    root.put("step", sim_->step_count());
+    root.put("threads", static_cast<std::uint64_t>(thread_count()));
+    root.put("config", toml_);
+    StateOut simulation = root.group("simulation");
+    sim_->save_state(simulation);
+    StateOut run_output = root.group("run_output");
+    out_->save_state(run_output);
+    StateOut parts = root.group("parts");
+    for (const StatePart& p : state_parts()) {
+      StateOut g = parts.group(p.name);
+      p.save(g);
+    }
+    writer.commit();
+    last_checkpoint_step_ = sim_->step_count();
+    last_checkpoint_time_ = sim_->time();
+    last_wall_checkpoint_ = Clock::now();
+    ++checkpoints_;
+    res_.checkpoints = checkpoints_;
+    res_.checkpoint_seconds += std::chrono::duration<double>(last_wall_checkpoint_ - w0).count();
+  }
+
+  const Config& cfg_;
+  std::string dir_, toml_;
+  RunResult res_;
+  BedMeasure bed_{1, 0};
+  std::unique_ptr<Simulation> sim_;
+  std::unique_ptr<RunOutput> out_;
+  std::vector<std::size_t> tracked_;
+  std::optional<WindRecorder> wind_out_;
+  std::optional<FaultChecker> checker_;
+  Trigger series_{cfg_.output.timeseries_interval}, snaps_{cfg_.output.snapshot_interval},
+      tracks_{cfg_.output.track_interval}, profiles_{cfg_.output.profile_interval},
+      checkpoints_trigger_{cfg_.output.checkpoint_interval};
+  std::uint64_t last_snapshot_step_ = UINT64_MAX;
+  std::uint64_t last_checkpoint_step_ = UINT64_MAX;
+  real last_checkpoint_time_ = 0;
+  std::size_t checkpoints_ = 0;
+  Clock::time_point last_wall_checkpoint_;
+};
+
 }  // namespace
 
 // phi_b for Z(x) and q_s, and the bed surface: measured on the initial bed (phi_b is its mean
@@ -96,92 +452,64 @@ std::size_t make_bed(const Config& cfg, const std::string& path) {
   return bed.grains.size();
 }
 
-RunResult run_case(const Config& cfg) {
-  RunResult res;
-  res.dir = cfg.output.dir;
-  ensure_writable_dir(res.dir);
+RunResult run_case(const Config& cfg, const RunHooks& hooks) {
+  const std::string dir = cfg.output.dir;
+  ensure_writable_dir(dir);
+  // A checkpoint of an earlier run in this folder must never be resumed with this run's files.
+  std::error_code ec;
+  fs::remove(fs::path(dir) / kCheckpointName, ec);
+  if (ec) throw IoError(fmt::format("cannot remove the old checkpoint {}/{}: {}", dir, kCheckpointName, ec.message()));
   const std::string toml = to_toml(cfg);
-  {
-    std::ofstream f(fs::path(res.dir) / "config.toml");
-    f << toml;
-    if (!f) throw IoError(fmt::format("cannot write {}/config.toml", res.dir));
-  }
+  write_text_file(fs::path(dir) / "config.toml", toml);
   Bed bed = build_initial(cfg);
-  res.bed_file = (fs::path(res.dir) / "bed.h5").string();
-  save_bed(res.bed_file, bed.grains, {cfg.domain.lx, cfg.domain.height, floor_name(cfg.domain.floor)},
-           bed.springs);
+  Driver driver(cfg, dir, toml);
+  save_bed((fs::path(dir) / "bed.h5").string(), bed.grains,
+           {cfg.domain.lx, cfg.domain.height, floor_name(cfg.domain.floor)}, bed.springs);
+  driver.start(std::move(bed));
+  return driver.run(hooks, false);
+}
 
-  const std::vector<std::size_t> tracked = track_indices(cfg, bed.grains);
-  const SimParams params = make_sim_params(cfg, bed.grains);
-  const BedMeasure bed_measure = initial_bed_measure(cfg, bed.grains);
-  const real phi_b = bed_measure.phi_b;
-  Simulation sim(std::move(bed.grains), params, bed.springs);
-  if (cfg.wind.enabled) {
-    sim.enable_wind(cfg.wind, phi_b, bed_measure.surface);
-    const WindParams& w = sim.wind()->params();
-    fmt::print(stderr, "[wind] s = {:.6g}, R = {:.4g}, u_* = {:.4g} sqrt(g d) (Shields {:.4g}), rho_f = {:.4g} m/d^3, "
-               "nu = {:.4g} d sqrt(g d), phi_b = {:.3f}, bed surface at {:.2f} d{}\n",
-               w.density_ratio, w.reynolds, w.u_star, w.shields(), w.rho_f(), w.nu(), phi_b, bed_measure.surface,
-               cfg.wind.ramp_time > 0 ? fmt::format(", ramped over {} sqrt(d/g)", cfg.wind.ramp_time) : "");
+RunResult resume_case(const std::string& dir, std::optional<real> duration, const RunHooks& hooks) {
+  const fs::path folder(dir);
+  const std::string ckpt_path = (folder / kCheckpointName).string();
+  std::error_code ec;
+  if (!fs::exists(ckpt_path, ec))
+    throw IoError(fmt::format("'{}': no checkpoint: the run in {} was stopped before its first checkpoint, or "
+                              "{} is not a run folder; start it again with `ripples run`", ckpt_path, dir, dir));
+  Config cfg = load_config_file((folder / "config.toml").string());
+  const CheckpointReader reader(ckpt_path);
+  const StateIn root = reader.root();
+  const std::string saved_toml = root.get_string("config");
+  const real t_ckpt = root.get_real("time");
+  const std::uint64_t threads = root.get_uint("threads");
+  Config saved = parse_config(saved_toml, ckpt_path + ": /config", folder.string());
+  if (duration) cfg.time.duration = *duration;
+  validate(cfg);
+  if (cfg.time.duration + 1e-9 < t_ckpt)
+    throw ConfigError(fmt::format("time.duration = {} is before the checkpoint at t = {:.6g}: the run is already past "
+                                  "it; give --duration at least {:.6g}", cfg.time.duration, t_ckpt, t_ckpt));
+  {
+    Config a = cfg, b = saved;
+    a.time.duration = b.time.duration = 0;
+    const std::string ta = to_toml(a), tb = to_toml(b);
+    if (ta != tb)
+      throw ConfigError(fmt::format("{}/config.toml differs from the configuration the checkpoint was written with "
+                                    "({}): a resumed run continues the same run; only time.duration may change "
+                                    "(ripples resume --duration)", dir, first_difference(ta, tb)));
   }
-  res.run_file = (fs::path(res.dir) / "run.h5").string();
-  std::vector<std::string> columns = {"time", "step", "kinetic_energy", "potential_energy", "elastic_energy",
-                                      "contacts", "max_overlap"};
-  if (cfg.wind.enabled) {
-    columns.push_back("q_s");
-    columns.push_back("u_star");
-  }
-  RunOutput out(res.run_file, toml, columns);
-  if (!tracked.empty()) out.set_tracks(cfg.output.track);
-  std::optional<WindRecorder> wind_out;
-  if (cfg.wind.enabled) wind_out.emplace(cfg, sim, out);
-  Trigger profiles{cfg.output.profile_interval};
-
-  Trigger series{cfg.output.timeseries_interval}, snaps{cfg.output.snapshot_interval},
-      tracks{cfg.output.track_interval};
-  ProgressMeter meter("run", cfg.output.progress_interval);
-  const std::size_t n_grains = sim.grains().size();
-  std::uint64_t last_snapshot_step = UINT64_MAX;
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::uint64_t nsteps = static_cast<std::uint64_t>(std::llround(cfg.time.duration / params.dt));
-  fmt::print(stderr, "[run] {} grains, dt = {:.4g} sqrt(d/g), {} steps to t = {}\n", sim.grains().size(),
-             params.dt, nsteps, cfg.time.duration);
-  auto analyze = [&] {
-    const real t = sim.time();
-    if (series.due(t)) {
-      const Energy e = sim.energy();
-      std::vector<real> row = {t, static_cast<real>(sim.step_count()), e.kinetic, e.potential, e.elastic,
-                               static_cast<real>(sim.last_contacts().contacts), sim.last_contacts().max_overlap};
-      if (const Wind* w = sim.wind()) {
-        row.push_back(sediment_flux(sim.grains(), cfg.domain.lx, w->phi_b()));
-        row.push_back(w->current_u_star());
-      }
-      out.append_row(row);
-    }
-    if (snaps.due(t)) {
-      out.write_snapshot(sim.step_count(), t, sim.grains());
-      out.flush();
-      last_snapshot_step = sim.step_count();
-    }
-    if (!tracked.empty() && tracks.due(t)) out.append_track_sample(t, sim.grains(), tracked);
-    if (wind_out && profiles.due(t)) wind_out->sample(sim);
-  };
-  meter.update(0, cfg.time.duration, 0, n_grains);
-  analyze();
-  for (std::uint64_t n = 0; n < nsteps; ++n) {
-    sim.step();
-    analyze();
-    meter.update(sim.time(), cfg.time.duration, sim.step_count(), n_grains);
-  }
-  meter.update(sim.time(), cfg.time.duration, sim.step_count(), n_grains, true);
-  if (cfg.output.snapshot_interval > 0 && last_snapshot_step != sim.step_count())
-    out.write_snapshot(sim.step_count(), sim.time(), sim.grains());
-  if (wind_out) wind_out->finish();
-  out.flush();
-  res.steps = sim.step_count();
-  res.sim_time = sim.time();
-  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return res;
+  if (reader.written_by() != fmt::format("{} ({})", version, git_hash))
+    fmt::print(stderr, "[resume] warning: the checkpoint was written by ripples {}, this is ripples {} ({}): the "
+               "continuation may differ from an uninterrupted run in the last bits\n", reader.written_by(), version,
+               git_hash);
+  if (static_cast<int>(threads) != thread_count() && root.group("simulation").get_uint("grain_count") >= 
+      static_cast<std::uint64_t>(kParallelMinGrains))
+    fmt::print(stderr, "[resume] warning: the checkpoint was written with {} threads, this process has {}: the "
+               "continuation is valid but not bit for bit the uninterrupted run\n", threads, thread_count());
+  const std::string toml = to_toml(cfg);  // output.dir as the run wrote it: run.h5 keeps its /config
+  if (duration) write_text_file(folder / "config.toml", toml);
+  Driver driver(cfg, dir, toml);
+  driver.resume(root);
+  return driver.run(hooks, true);
 }
 
 }  // namespace ripples

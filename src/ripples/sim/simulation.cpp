@@ -8,6 +8,7 @@
 
 #include "ripples/core/box.hpp"
 #include "ripples/dem/integrator.hpp"
+#include "ripples/io/checkpoint.hpp"
 
 namespace ripples {
 
@@ -42,9 +43,105 @@ Simulation::Simulation(Grains grains, const SimParams& params, const ContactSpri
   for (real r : g_.radius) rmax = std::max(rmax, r);
   nl_.configure(p_.lx, p_.skin, rmax);
   wall_history_.assign(g_.size(), 0);
-  nl_.build(g_, history_);
+  rebuild_neighbors();
   import_springs(springs);
   compute_forces(0);
+}
+
+void Simulation::rebuild_neighbors() {
+  nl_.build(g_, history_);
+  ref_x_.assign(g_.x.begin(), g_.x.end());  // within capacity after the first build: no allocation
+  ref_z_.assign(g_.z.begin(), g_.z.end());
+}
+
+namespace {
+// The grain arrays of the state, by name (one list saves and loads them).
+template <class G, class F>
+void grain_arrays(G& g, F&& f) {
+  f("x", g.x);
+  f("z", g.z);
+  f("vx", g.vx);
+  f("vz", g.vz);
+  f("omega", g.omega);
+  f("fx", g.fx);
+  f("fz", g.fz);
+  f("torque", g.torque);
+  f("radius", g.radius);
+  f("inv_mass", g.inv_mass);
+  f("inv_inertia", g.inv_inertia);
+  f("fixed", g.fixed);
+  f("id", g.id);
+}
+}  // namespace
+
+void Simulation::save_state(StateOut& s) const {
+  s.put("time", time_);
+  s.put("step", steps_);
+  s.put("dt", p_.dt);
+  s.put("grain_count", static_cast<std::uint64_t>(g_.size()));
+  s.put("contacts", static_cast<std::uint64_t>(stats_.contacts));
+  s.put("max_overlap", stats_.max_overlap);
+  s.put("collision_speed", workspace_.collision_speed);
+  StateOut grains = s.group("grains");
+  grain_arrays(g_, [&](const char* name, const auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    grains.put(name, std::span<const T>(v));
+  });
+  StateOut contacts = s.group("contacts");
+  contacts.put("reference_x", std::span<const real>(ref_x_));
+  contacts.put("reference_z", std::span<const real>(ref_z_));
+  contacts.put("history", std::span<const real>(history_));
+  contacts.put("wall_history", std::span<const real>(wall_history_));
+  contacts.put("collisions", workspace_.collisions);
+  if (wind_) {
+    StateOut w = s.group("wind");
+    wind_->save_state(w);
+  }
+}
+
+Simulation::Simulation(const StateIn& s, const SimParams& params, const WindConfig* wind) : p_(params) {
+  const real dt = s.get_real("dt");
+  if (dt != p_.dt)
+    s.fail(fmt::format("the checkpoint was written with dt = {:.17g}, the configuration gives dt = {:.17g}", dt,
+                       p_.dt));
+  const std::size_t n = static_cast<std::size_t>(s.get_uint("grain_count"));
+  const StateIn grains = s.group("grains");
+  grain_arrays(g_, [&](const char* name, auto& v) { grains.get(name, v, n); });
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(g_.radius[i] > 0)) grains.fail(fmt::format("radius[{}] = {} is not a radius", i, g_.radius[i]));
+  time_ = s.get_real("time");
+  steps_ = s.get_uint("step");
+  stats_.contacts = static_cast<std::size_t>(s.get_uint("contacts"));
+  stats_.max_overlap = s.get_real("max_overlap");
+  workspace_.collision_speed = s.get_real("collision_speed");
+
+  // The neighbour list as it was: built from the positions of its last build, it is the same
+  // list (the build is a function of the positions, radii and fixed flags), and it will be
+  // rebuilt at the same step as the saved one would have been.
+  const StateIn contacts = s.group("contacts");
+  contacts.get("reference_x", ref_x_, n);
+  contacts.get("reference_z", ref_z_, n);
+  real rmax = 0.5;
+  for (real r : g_.radius) rmax = std::max(rmax, r);
+  nl_.configure(p_.lx, p_.skin, rmax);
+  {
+    Grains at_build = g_;
+    at_build.x = ref_x_;
+    at_build.z = ref_z_;
+    nl_.build(at_build, history_);
+  }
+  contacts.get("history", history_, nl_.pair_count());
+  contacts.get("wall_history", wall_history_, n);
+  if (wind) {
+    if (!s.has("wind")) s.fail("the run has wind but the checkpoint has no wind state");
+    wind_ = std::make_unique<Wind>(*wind, p_.lx, p_.dt, p_.gravity, s.group("wind"));
+  } else if (s.has("wind")) {
+    s.fail("the checkpoint has a wind state but the run has no wind");
+  }
+}
+
+void Simulation::restore_collisions(const StateIn& s) {
+  workspace_.collisions = s.group("contacts").get_lists("collisions");
 }
 
 void Simulation::import_springs(const ContactSprings& springs) {
@@ -106,7 +203,7 @@ void Simulation::step() {
   const real half = real(0.5) * p_.dt;
   kick(g_, half);
   drift(g_, p_.dt, p_.lx, p_.height);
-  if (nl_.needs_rebuild(g_)) nl_.build(g_, history_);
+  if (nl_.needs_rebuild(g_)) rebuild_neighbors();
   compute_forces(p_.dt);
   kick(g_, half);
   time_ += p_.dt;

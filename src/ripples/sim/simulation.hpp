@@ -20,6 +20,9 @@
 
 namespace ripples {
 
+class StateOut;
+class StateIn;
+
 struct SimParams {
   real lx = 0, height = 0;
   real gravity = 1;
@@ -45,6 +48,19 @@ class Simulation {
   // springs: the contact history to start from (a saved bed); pairs not in contact are ignored.
   // The forces of the initial state are evaluated without advancing the springs.
   Simulation(Grains grains, const SimParams& params, const ContactSprings& springs = {});
+  // Restores a simulation saved by save_state, bit for bit: stepping it on gives the same numbers
+  // as stepping the saved one on would have (at the same thread count). params must be those of
+  // the saved run (its dt is checked); wind: the run's wind config, null for none (must match
+  // whether the state has a wind). The collision log is restored by restore_collisions.
+  Simulation(const StateIn& state, const SimParams& params, const WindConfig* wind);
+  // Grains (every array, the loads of the last step too: the next half-kick uses them), the
+  // neighbour list's reference positions (the list is rebuilt from them: the same list, and the
+  // same rebuild schedule), the contact history aligned with it, the wall springs, time, step,
+  // the last step's contact stats, the collision log and the wind.
+  void save_state(StateOut& state) const;
+  // The collision log of a saved state (a recorder that clears the log when it is constructed is
+  // constructed first).
+  void restore_collisions(const StateIn& state);
 
   // Switches the wind on (from the current time); phi_b is the bed volume fraction for Z(x),
   // bed_surface the height of the bed surface (see Wind).
@@ -79,6 +95,7 @@ class Simulation {
 
  private:
   void compute_forces(real spring_dt);
+  void rebuild_neighbors();  // the list, and its reference positions for save_state
   real kinetic_energy_of(std::size_t i) const;  // free grain i, translation and rotation
   void import_springs(const ContactSprings& springs);
 
@@ -87,6 +104,7 @@ class Simulation {
   NeighborList nl_;
   std::vector<real> history_;       // tangential springs of the pairs in nl_
   std::vector<real> wall_history_;  // tangential springs with the floor wall, one per grain
+  std::vector<real> ref_x_, ref_z_;  // positions at the last build of nl_ (as nl_ holds them)
   std::unique_ptr<Wind> wind_;     // null: no fluid
   ContactWorkspace workspace_;     // per-thread force buffers, reused every step
   ContactStats stats_;

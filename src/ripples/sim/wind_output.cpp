@@ -72,6 +72,16 @@ void WindRecorder::sample(const Simulation& sim) {
   }
 }
 
+void WindRecorder::save_state(StateOut& s) const {
+  s.put("samples_in_mean", static_cast<std::uint64_t>(samples_in_mean_));
+  for (int k = 0; k < 5; ++k) s.put(std::string("sum_") + kNames[k], std::span<const real>(sums_[k]));
+}
+
+void WindRecorder::load_state(const StateIn& s) {
+  samples_in_mean_ = static_cast<std::size_t>(s.get_uint("samples_in_mean"));
+  for (int k = 0; k < 5; ++k) s.get(std::string("sum_") + kNames[k], sums_[k], sums_[k].size());
+}
+
 void WindRecorder::finish() {
   if (samples_in_mean_ == 0) return;
   for (int k = 0; k < 5; ++k) {

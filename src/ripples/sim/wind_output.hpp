@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ripples/config/config.hpp"
+#include "ripples/io/checkpoint.hpp"
 #include "ripples/io/run_output.hpp"
 #include "ripples/sim/simulation.hpp"
 
@@ -20,9 +21,15 @@ namespace ripples {
 
 class WindRecorder {
  public:
+  // In a resumed run it is constructed the same way: the arrays and attributes it writes exist
+  // and RunOutput checks them instead (run_output.hpp).
   WindRecorder(const Config& cfg, const Simulation& sim, RunOutput& out);
   void sample(const Simulation& sim);  // one row of every profile, and the running means
   void finish();                        // writes the means
+  // The sums of the time-averaged profiles and their sample count (checkpoint part
+  // "wind_recorder"; the pattern for every recorder, see io/checkpoint.hpp).
+  void save_state(StateOut& state) const;
+  void load_state(const StateIn& state);
 
  private:
   void volume_fraction(const Simulation& sim);
