@@ -178,6 +178,27 @@ def sweep_figures(path, threshold, out):
     eq = np.array([r["q_s"][1] for r in runs])
     er = np.array([r["erosion_rate"][0] for r in runs])
     eer = np.array([r["erosion_rate"][1] for r in runs])
+    # The scaling laws with free exponents: q_s = A (u_* - u_th)^n and phi_b = B (u_* - u_th)^m, u_th
+    # free too, weighted by the block errors (the paper: n = 2, m = 1).
+    used = q > 3 * eq
+    law = lambda u, c, uth_, n: c * np.clip(u - uth_, 1e-12, None) ** n  # noqa: E731
+    for name, y_, ey_, n0 in (("q_s_law", q, eq, 2.0), ("erosion_rate_law", er, eer, 1.0)):
+        if used.sum() >= 4:
+            try:
+                p_, cov_ = curve_fit(law, u[used], y_[used], p0=(y_[used].max() / (u.max() - uth) ** n0, uth, n0),
+                                     sigma=ey_[used], absolute_sigma=True, maxfev=20000)
+                chi2 = float(np.sum(((y_[used] - law(u[used], *p_)) / ey_[used]) ** 2))
+                fits[name] = dict(prefactor=[p_[0], np.sqrt(cov_[0, 0])], u_threshold=[p_[1], np.sqrt(cov_[1, 1])],
+                                  exponent=[p_[2], np.sqrt(cov_[2, 2])], chi2=chi2, dof=int(used.sum()) - 3)
+            except (RuntimeError, ValueError) as e:
+                print(f"{name} fit failed: {e}", file=sys.stderr)
+        # With the paper's exponent and the u_th of threshold.toml: only the prefactor is free.
+        xk = np.clip(u[used] - uth, 1e-12, None) ** n0
+        w = 1 / ey_[used] ** 2
+        c = float(np.sum(w * xk * y_[used]) / np.sum(w * xk * xk))
+        fits[name + "_fixed_exponent"] = dict(exponent=n0, prefactor=[c, float(1 / np.sqrt(np.sum(w * xk * xk)))],
+                                              chi2=float(np.sum(w * (y_[used] - c * xk) ** 2)),
+                                              dof=int(used.sum()) - 1)
     # Fig. S2: q_s / ((rho_f/rho_p) u_th^3 / g) against u_*/u_th, with the fitted (u_* - u_th)^2 law.
     fig, ax = plt.subplots(figsize=(5, 4))
     ax.errorbar(u / uth, q * s / uth ** 3, yerr=eq * s / uth ** 3, fmt="o", label="ripples")

@@ -9,11 +9,19 @@
 #include <cstring>
 #include <exception>
 #include <fmt/format.h>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
 #include <optional>
+#include <sstream>
 
 #include "ripples/config/config.hpp"
 #include "ripples/io/run_output.hpp"
+#include "ripples/io/h5.hpp"
+#include "ripples/sim/dispersion.hpp"
 #include "ripples/sim/run.hpp"
+#include "ripples/sim/sweep.hpp"
+#include "ripples/sim/threshold.hpp"
 #include "ripples/version.hpp"
 
 using namespace ripples;
@@ -21,6 +29,133 @@ using namespace ripples;
 namespace {
 
 Config load(const std::string& file) { return file.empty() ? Config{} : load_config_file(file); }
+
+std::string self_executable(const char* argv0) {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(argv0) : p.string();
+}
+
+// Sweeps end with exit 3 when a run failed (the others are kept and summarised).
+int report(const SweepOutcome& o, const std::string& dir) {
+  fmt::print("sweep: {} run, {} already finished, {} failed; summary in {}/summary.csv and summary.h5\n", o.ran,
+             o.skipped, o.failed, dir);
+  for (const auto& f : o.failures) fmt::print(stderr, "ripples: run failed: {}\n", f);
+  return o.failed > 0 ? 3 : 0;
+}
+
+std::string read_case(const std::string& case_file, std::string& origin, std::string& base_dir) {
+  origin = "the built-in case";
+  base_dir = ".";
+  if (case_file.empty()) return "";
+  std::ifstream in(case_file);
+  if (!in) throw ConfigError(fmt::format("{}: cannot read the case file", case_file));
+  std::ostringstream s;
+  s << in.rdbuf();
+  origin = case_file;
+  const auto parent = std::filesystem::path(case_file).parent_path();
+  base_dir = parent.empty() ? "." : parent.string();
+  return s.str();
+}
+
+// Sine beds of several modes at one wind; sigma(k) from each run's followed mode, fitted by
+// sigma = a phi_b k - b q_s k^2 with phi_b and q_s the means of the runs' own measurements.
+int run_dispersion(const std::string& case_file, const std::string& dir, const std::vector<int>& modes,
+                   double amplitude, std::optional<double> duration, std::size_t jobs, const char* argv0) {
+  std::string origin, base_dir;
+  const std::string text = read_case(case_file, origin, base_dir);
+  if (modes.size() < 3) throw ConfigError("dispersion: give at least three --modes");
+  std::vector<std::pair<std::string, std::string>> fixed = {{"bed.shape", "\"sine\""},
+                                                            {"bed.amplitude", fmt::format("{:.17g}", amplitude)}};
+  if (duration) fixed.emplace_back("time.duration", fmt::format("{:.17g}", *duration));
+  std::vector<std::string> values;
+  for (int m : modes) values.push_back(std::to_string(m));
+  SweepPlan plan = make_sweep(text, origin, base_dir, fixed, {{"bed.wavenumber_mode", values}}, dir);
+  plan.jobs = jobs;
+  const SweepOutcome o = run_sweep(plan, self_executable(argv0));
+  const int code = report(o, dir);
+  std::vector<GrowthPoint> pts;
+  std::vector<real> er, eer, q, eq;
+  for (const SweepRow& row : read_sweep_results(plan)) {
+    if (!row.finished) continue;
+    const Config& c = row.run->config;
+    h5::File f = h5::File::open_read((std::filesystem::path(dir) / row.run->name / "run.h5").string());
+    const std::vector<real> g = h5::read_vector<real>(f, "/bed_analysis/summary/growth_rate");
+    pts.push_back({2 * std::numbers::pi / (c.domain.lx / c.bed.wavenumber_mode), g[0], g[1]});
+    if (std::isfinite(row.summary.erosion_rate) && row.summary.erosion_rate_error > 0) {
+      er.push_back(row.summary.erosion_rate), eer.push_back(row.summary.erosion_rate_error);
+      q.push_back(row.summary.q_s), eq.push_back(row.summary.q_s_error);
+    }
+  }
+  if (er.empty()) throw std::runtime_error("dispersion: no run measured an erosion rate and a flux");
+  const MeanError phib = mean_with_error(er), qs = mean_with_error(q);
+  const DispersionFit fit = fit_dispersion(pts, phib, qs);
+  const std::string path = (std::filesystem::path(dir) / "dispersion.toml").string();
+  std::ofstream(path) << dispersion_toml(fit, pts, phib, qs);
+  for (const GrowthPoint& p : pts)
+    fmt::print("  k = {:.5f} 1/d (lambda = {:.1f} d): sigma = {:.4g} +- {:.2g} sqrt(g/d)\n", p.k,
+               2 * std::numbers::pi / p.k, p.sigma, p.sigma_error);
+  fmt::print("sigma = a phi_b k - b q_s k^2: a = {:.3g} +- {:.2g}, b = {:.3g} +- {:.2g} (phi_b = {:.4g}, q_s = {:.4g}); "
+             "most unstable wavelength {:.1f} +- {:.1f} d (chi2 = {:.3g} for {} dof); written to {}\n",
+             fit.a.mean, fit.a.error, fit.b.mean, fit.b.error, phib.mean, qs.mean, fit.lambda_max.mean,
+             fit.lambda_max.error, fit.chi2, fit.dof, path);
+  return code;
+}
+
+int run_threshold(const std::string& case_file, const std::string& dir, const std::vector<double>& u_stars,
+                  std::optional<double> duration, std::size_t jobs, std::optional<double> spin_up,
+                  double spin_up_duration, const char* argv0) {
+  std::string origin, base_dir;
+  const std::string text = read_case(case_file, origin, base_dir);
+  std::vector<std::pair<std::string, std::string>> fixed = {{"wind.shields", "0"}, {"wind.u_star_over_threshold", "0"}};
+  if (duration) fixed.emplace_back("time.duration", fmt::format("{:.17g}", *duration));
+  if (u_stars.size() < 2) throw ConfigError("threshold: give at least two values of --u-star");
+  if (spin_up) {
+    // One run at the spin-up wind; every run then starts from its final state, in transport, so
+    // that u_* below the static threshold (where a bed at rest never moves) still measure q_s.
+    std::vector<std::pair<std::string, std::string>> spin = {
+        {"wind.shields", "0"}, {"wind.u_star_over_threshold", "0"}, {"time.duration", fmt::format("{:.17g}", spin_up_duration)},
+};
+    SweepPlan sp = make_sweep(text, origin, base_dir, spin, {{"wind.u_star", {fmt::format("{:.17g}", *spin_up)}}},
+                              (std::filesystem::path(dir) / "spin-up").string());
+    const std::string bed = (std::filesystem::path(sp.dir) / sp.runs[0].name / "final_bed.h5").string();
+    if (!std::filesystem::exists(bed)) {
+      const SweepOutcome o = run_sweep(sp, self_executable(argv0));
+      if (o.failed > 0) throw std::runtime_error("threshold: the spin-up run failed: " + o.failures[0]);
+    }
+    fixed.emplace_back("bed.source", "\"file\"");
+    fixed.emplace_back("bed.file", fmt::format("\"{}\"", std::filesystem::absolute(bed).string()));
+  }
+  std::vector<std::string> values;
+  for (double u : u_stars) values.push_back(fmt::format("{:.17g}", u));
+  SweepPlan plan = make_sweep(text, origin, base_dir, fixed, {{"wind.u_star", values}}, dir);
+  plan.jobs = jobs;
+  const WindConfig& w = plan.runs.front().config.wind;
+  const SweepOutcome o = run_sweep(plan, self_executable(argv0));
+  const int code = report(o, dir);
+  std::vector<ThresholdPoint> pts;
+  for (const SweepRow& row : read_sweep_results(plan)) {
+    if (!row.finished) continue;
+    ThresholdPoint p;
+    p.u_star = row.run->config.wind.u_star;
+    p.q_s = row.summary.q_s;
+    p.q_s_error = row.summary.q_s_error;
+    p.steady = row.summary.steady;
+    pts.push_back(p);
+  }
+  const ThresholdFit fit = fit_threshold(pts);
+  const std::string path = (std::filesystem::path(dir) / "threshold.toml").string();
+  std::ofstream(path) << threshold_toml(fit, w.density_ratio, w.reynolds);
+  for (const ThresholdPoint& p : fit.points)
+    fmt::print("  u_* = {:<6g} q_s = {:.4g} +- {:.2g}{}\n", p.u_star, p.q_s, p.q_s_error,
+               p.used ? "" : "  (left out: " + p.why + ")");
+  fmt::print("u_th = {:.4f} +- {:.4f} sqrt(g d) at s = {:g}, R = {:g}; q_s = A (u_* - u_th)^2 with A = {:.4g} +- {:.2g} "
+             "(chi2 = {:.3g} for {} degrees of freedom); written to {}\n",
+             fit.u_threshold, fit.u_threshold_error, w.density_ratio, w.reynolds, fit.prefactor, fit.prefactor_error,
+             fit.chi2, fit.dof, path);
+  return code;
+}
+
 
 }  // namespace
 
@@ -50,6 +185,43 @@ int main(int argc, char** argv) {
   bed->add_option("case", bed_cfg_file, "case file (TOML)");
   bed->add_option("-o,--output", bed_out, "bed file to write (HDF5)")->required();
 
+  std::string sweep_file, sweep_dir;
+  std::size_t sweep_jobs = 0;
+  auto* sweep = app.add_subcommand("sweep", "run a sweep of cases in parallel (resumable), with a summary table");
+  sweep->add_option("file", sweep_file, "sweep file (TOML: case, set, grid, run; docs/sweeps.md)")->required();
+  sweep->add_option("-o,--output", sweep_dir, "output folder of the sweep")->required();
+  sweep->add_option("-j,--jobs", sweep_jobs, "runs at once (default: the sweep file's jobs, else the cores)");
+
+  std::string th_case, th_dir;
+  std::vector<double> th_u;
+  std::optional<double> th_duration;
+  std::size_t th_jobs = 0;
+  std::string dis_case, dis_dir;
+  std::vector<int> dis_modes;
+  double dis_amp = 2;
+  std::optional<double> dis_duration;
+  std::size_t dis_jobs = 0;
+  auto* dispersion = app.add_subcommand("dispersion", "growth rates of sine beds of several modes, fit of sigma(k)");
+  dispersion->add_option("case", dis_case, "case file (TOML); the built-in case without one");
+  dispersion->add_option("-o,--output", dis_dir, "output folder (runs, summary, dispersion.toml)")->required();
+  dispersion->add_option("--modes", dis_modes, "mode numbers m (k = 2 pi m / L), e.g. --modes 2 3 4 6")->required();
+  dispersion->add_option("--amplitude", dis_amp, "amplitude of the sine beds [d]")->capture_default_str();
+  dispersion->add_option("--duration", dis_duration, "simulated time of each run [sqrt(d/g)]");
+  dispersion->add_option("-j,--jobs", dis_jobs, "runs at once (default: the cores)");
+
+  auto* threshold = app.add_subcommand("threshold", "measure u_th: runs at several u_*, fit of q_s(u_*)");
+  threshold->add_option("case", th_case, "case file (TOML); the built-in case without one");
+  threshold->add_option("-o,--output", th_dir, "output folder (runs, summary, threshold.toml)")->required();
+  threshold->add_option("--u-star", th_u, "shear velocities [sqrt(g d)], e.g. --u-star 3 4 5 6")->required();
+  threshold->add_option("--duration", th_duration, "simulated time of each run [sqrt(d/g)]");
+  threshold->add_option("-j,--jobs", th_jobs, "runs at once (default: the cores)");
+  std::optional<double> th_spin;
+  double th_spin_time = 40;
+  threshold->add_option("--spin-up", th_spin,
+                        "first blow the bed at this u_* [sqrt(g d)] and start every run from its final state, in "
+                        "transport (needed below the static threshold)");
+  threshold->add_option("--spin-up-duration", th_spin_time, "simulated time of the spin-up run [sqrt(d/g)]")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -66,6 +238,13 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    if (*sweep) {
+      SweepPlan plan = load_sweep(sweep_file, sweep_dir);
+      if (sweep_jobs > 0) plan.jobs = sweep_jobs;
+      return report(run_sweep(plan, self_executable(argv[0])), sweep_dir);
+    }
+    if (*dispersion) return run_dispersion(dis_case, dis_dir, dis_modes, dis_amp, dis_duration, dis_jobs, argv[0]);
+    if (*threshold) return run_threshold(th_case, th_dir, th_u, th_duration, th_jobs, th_spin, th_spin_time, argv[0]);
     if (*bed) {
       const std::size_t n = make_bed(load(bed_cfg_file), bed_out);
       fmt::print("wrote {} ({} grains)\n", bed_out, n);

@@ -8,6 +8,7 @@
 
 #include "ripples/analysis/bed_profile.hpp"
 #include "ripples/core/box.hpp"
+#include "ripples/io/checkpoint.hpp"
 
 namespace ripples {
 
@@ -173,6 +174,40 @@ DiagnosticsBlock TransportDiagnostics::take_block() {
   for (auto* v : {&phi_, &flux_, &vf_, &coll_, &psi_, &hop_h_, &short_, &ero_, &dep_, &hop_flux_, &hops_})
     std::fill(v->begin(), v->end(), 0);
   return b;
+}
+
+void TransportDiagnostics::save_state(StateOut& s) const {
+  s.put("x_prev", std::span<const real>(x_prev_));
+  s.put("x_unwrapped", std::span<const real>(x_unwrapped_));
+  const std::vector<std::uint64_t> below(below_.begin(), below_.end());
+  s.put("below", std::span<const std::uint64_t>(below));
+  s.put("x_up", std::span<const real>(x_up_));
+  s.put("apex", std::span<const real>(apex_));
+  s.put("duration", duration_);
+  s.put("q_sum", q_sum_);
+  s.put("samples", static_cast<std::uint64_t>(samples_));
+  const std::pair<const char*, const std::vector<real>*> sums[] = {
+      {"phi", &phi_}, {"flux", &flux_}, {"vf", &vf_}, {"coll", &coll_}, {"psi", &psi_}, {"hop_h", &hop_h_},
+      {"short", &short_}, {"ero", &ero_}, {"dep", &dep_}, {"hop_flux", &hop_flux_}, {"hops", &hops_}};
+  for (const auto& [name, v] : sums) s.put(name, std::span<const real>(*v));
+}
+
+void TransportDiagnostics::load_state(const StateIn& s) {
+  const std::size_t n = x_prev_.size(), nl = x_up_.size();
+  s.get("x_prev", x_prev_, n);
+  s.get("x_unwrapped", x_unwrapped_, n);
+  std::vector<std::uint64_t> below;
+  s.get("below", below, n);
+  for (std::size_t i = 0; i < n; ++i) below_[i] = static_cast<std::uint32_t>(below[i]);
+  s.get("x_up", x_up_, nl);
+  s.get("apex", apex_, nl);
+  duration_ = s.get_real("duration");
+  q_sum_ = s.get_real("q_sum");
+  samples_ = static_cast<std::size_t>(s.get_uint("samples"));
+  const std::pair<const char*, std::vector<real>*> sums[] = {
+      {"phi", &phi_}, {"flux", &flux_}, {"vf", &vf_}, {"coll", &coll_}, {"psi", &psi_}, {"hop_h", &hop_h_},
+      {"short", &short_}, {"ero", &ero_}, {"dep", &dep_}, {"hop_flux", &hop_flux_}, {"hops", &hops_}};
+  for (const auto& [name, v] : sums) s.get(name, *v, v->size());
 }
 
 }  // namespace ripples

@@ -26,6 +26,9 @@
 
 namespace ripples {
 
+class StateOut;
+class StateIn;
+
 struct TransportDiagnosticsParams {
   real lx = 0;                // [d] periodic length
   real phi_b = 0.6;           // bed volume fraction (bulk normalisation)
@@ -77,6 +80,10 @@ class TransportDiagnostics {
   void add_collisions(std::span<const real> heights);
   // The block accumulated since the last call (or the start), as rates; starts a new block.
   DiagnosticsBlock take_block();
+
+  // Checkpoint (io/checkpoint.hpp): the per-grain hop state and the open block's sums, bit for bit.
+  void save_state(StateOut& s) const;
+  void load_state(const StateIn& s);
 
   const TransportDiagnosticsParams& params() const { return p_; }
   std::size_t profile_bins() const { return nz_; }

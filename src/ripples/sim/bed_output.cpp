@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "ripples/analysis/bed_analysis.hpp"
+#include "ripples/io/checkpoint.hpp"
 
 namespace ripples {
 
@@ -25,6 +26,17 @@ void BedRecorder::sample(const Simulation& sim) {
   out_.append_value("/bed_analysis/mode_phase", followed.phase);
   t_.push_back(sim.time());
   z_.push_back(z);
+}
+
+void BedRecorder::save_state(StateOut& s) const {
+  s.put("time", std::span<const real>(t_));
+  s.put("profiles", z_);
+}
+
+void BedRecorder::load_state(const StateIn& s) {
+  t_ = s.get_reals("time");
+  z_ = s.get_lists("profiles");
+  if (z_.size() != t_.size()) s.fail("profiles and time differ in length");
 }
 
 BedSummary BedRecorder::finish(real from) {

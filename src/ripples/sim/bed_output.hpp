@@ -21,6 +21,9 @@
 
 namespace ripples {
 
+class StateOut;
+class StateIn;
+
 struct BedSummary {
   std::size_t mode = 0;
   real wavelength = 0;
@@ -33,6 +36,9 @@ class BedRecorder {
   void sample(const Simulation& sim);
   // Fits over the samples at t >= from (the speed and the growth rate); writes the summary.
   BedSummary finish(real from);
+  // Checkpoint: the profiles sampled so far (the fits at the end need them all).
+  void save_state(StateOut& s) const;
+  void load_state(const StateIn& s);
 
  private:
   const Config& cfg_;

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -25,6 +26,8 @@
 #include "ripples/sim/progress.hpp"
 #include "ripples/sim/simulation.hpp"
 #include "ripples/sim/wind_output.hpp"
+#include "ripples/sim/bed_output.hpp"
+#include "ripples/sim/transport_output.hpp"
 #include "ripples/version.hpp"
 
 namespace ripples {
@@ -275,6 +278,7 @@ class Driver {
       if (cfg_.output.snapshot_interval > 0 && last_snapshot_step_ != sim_->step_count())
         out_->write_snapshot(sim_->step_count(), sim_->time(), sim_->grains());
       if (wind_out_) wind_out_->finish();
+      finish_analyzers(t0);
       out_->sync();
     }
     res_.steps = sim_->step_count();
@@ -301,6 +305,38 @@ class Driver {
   void make_analyzers() {
     if (!tracked_.empty()) out_->set_tracks(cfg_.output.track);
     if (cfg_.wind.enabled) wind_out_.emplace(cfg_, *sim_, *out_);
+    if (cfg_.wind.enabled && cfg_.diagnostics.enabled) {
+      const auto steps = static_cast<std::uint64_t>(std::llround(cfg_.time.duration / sim_->params().dt));
+      transport_out_.emplace(cfg_, *sim_, *out_, bed_.surface, steps / cfg_.diagnostics.every);
+    }
+    if (cfg_.wind.enabled && cfg_.wind.bed_following) bed_out_.emplace(cfg_, *out_);
+  }
+
+  // The end-of-run analyses: the bed's fits, the transport summary (DIR/summary.toml, which marks
+  // a finished run for `ripples sweep`), and the final state as a bed file (a later run can start
+  // from it, in transport: `ripples threshold --spin-up`).
+  void finish_analyzers(Clock::time_point t0) {
+    if (bed_out_) {
+      const BedSummary b = bed_out_->finish(cfg_.output.average_start);
+      if (b.mode > 0)
+        fmt::print(stderr, "[bed] mode {} (wavelength {:.1f} d) from t = {}: growth rate {:.3g} +- {:.2g} sqrt(g/d), "
+                   "speed {:.3g} +- {:.2g} (phase) and {:.3g} +- {:.2g} (space-time) sqrt(g d)\n", b.mode, b.wavelength,
+                   cfg_.output.average_start, b.growth_rate.mean, b.growth_rate.error, b.speed_phase.mean,
+                   b.speed_phase.error, b.speed_spacetime.mean, b.speed_spacetime.error);
+    }
+    save_bed((fs::path(dir_) / "final_bed.h5").string(), sim_->grains(),
+             {cfg_.domain.lx, cfg_.domain.height, floor_name(cfg_.domain.floor)}, sim_->springs());
+    if (transport_out_) {
+      const TransportSummary s = transport_out_->finish(dir_);
+      if (std::isfinite(s.q_s))
+        fmt::print(stderr, "[transport] {}steady from t = {:.1f} ({} blocks): q_s = {:.4g} +- {:.2g}, erosion rate {:.4g} "
+                   "+- {:.2g} at z = {:.2f} d, reptation share {:.3f} +- {:.3f}\n", s.steady ? "" : "NOT ",
+                   s.steady_start, s.blocks, s.q_s, s.q_s_error, s.erosion_rate, s.erosion_rate_error, s.z_bed,
+                   s.reptation_share, s.reptation_share_error);
+      const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+      fmt::print(stderr, "[transport] the diagnostics took {:.2f} s of the run's {:.1f} s ({:.1f} %)\n",
+                 transport_out_->seconds(), wall, 100 * transport_out_->seconds() / wall);
+    }
   }
 
   // Every part with state beyond the simulation and the run file, in /parts/<name>. A new
@@ -309,6 +345,8 @@ class Driver {
     std::vector<StatePart> p;
     p.push_back(state_part("driver", *this));
     if (wind_out_) p.push_back(state_part("wind_recorder", *wind_out_));
+    if (transport_out_) p.push_back(state_part("transport_recorder", *transport_out_));
+    if (bed_out_) p.push_back(state_part("bed_recorder", *bed_out_));
     return p;
   }
 
@@ -350,6 +388,7 @@ class Driver {
   void analyze() {
     Simulation& sim = *sim_;
     const real t = sim.time();
+    if (transport_out_) transport_out_->after_step(sim);
     if (series_.due(t)) {
       const Energy e = sim.energy();
       std::vector<real> row = {t, static_cast<real>(sim.step_count()), e.kinetic, e.potential, e.elastic,
@@ -366,7 +405,10 @@ class Driver {
       last_snapshot_step_ = sim.step_count();
     }
     if (!tracked_.empty() && tracks_.due(t)) out_->append_track_sample(t, sim.grains(), tracked_);
-    if (wind_out_ && profiles_.due(t)) wind_out_->sample(sim);
+    if (wind_out_ && profiles_.due(t)) {
+      wind_out_->sample(sim);
+      if (bed_out_) bed_out_->sample(sim);
+    }
   }
 
   bool checkpoint_due() {
@@ -416,6 +458,8 @@ class Driver {
   std::unique_ptr<RunOutput> out_;
   std::vector<std::size_t> tracked_;
   std::optional<WindRecorder> wind_out_;
+  std::optional<TransportRecorder> transport_out_;
+  std::optional<BedRecorder> bed_out_;
   std::optional<FaultChecker> checker_;
   Trigger series_{cfg_.output.timeseries_interval}, snaps_{cfg_.output.snapshot_interval},
       tracks_{cfg_.output.track_interval}, profiles_{cfg_.output.profile_interval},

@@ -1,6 +1,7 @@
 #include "ripples/sim/transport_output.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "ripples/analysis/statistics.hpp"
+#include "ripples/io/checkpoint.hpp"
 
 namespace ripples {
 
@@ -236,6 +238,55 @@ void TransportRecorder::close_block(real t_end) {
   block_start_times_.push_back(block_start_);
   blocks_.push_back(std::move(b));
   block_start_ = t_end;
+}
+
+namespace {
+// The vectors of a block, by name, for the checkpoint.
+template <class B>
+auto block_fields(B& b) {
+  return std::array{std::pair{"phi", &b.phi}, std::pair{"flux", &b.flux}, std::pair{"volume_fraction", &b.volume_fraction},
+                    std::pair{"collisions", &b.collisions}, std::pair{"psi", &b.psi}, std::pair{"hop_height", &b.hop_height},
+                    std::pair{"short_hops", &b.short_hops}, std::pair{"erosion", &b.erosion},
+                    std::pair{"deposition", &b.deposition}, std::pair{"hop_flux", &b.hop_flux}, std::pair{"hops", &b.hops}};
+}
+}  // namespace
+
+void TransportRecorder::save_state(StateOut& s) const {
+  StateOut d = s.group("diagnostics");
+  diag_.save_state(d);
+  s.put("t_last", t_last_);
+  s.put("block_start", block_start_);
+  s.put("q_time", std::span<const real>(q_time_));
+  s.put("q_series", std::span<const real>(q_series_));
+  s.put("block_start_times", std::span<const real>(block_start_times_));
+  StateOut blocks = s.group("blocks");
+  for (std::size_t i = 0; i < blocks_.size(); ++i) {
+    StateOut b = blocks.group(fmt::format("{:06d}", i));
+    b.put("duration", blocks_[i].duration);
+    b.put("samples", static_cast<std::uint64_t>(blocks_[i].samples));
+    b.put("q_s", blocks_[i].q_s);
+    for (const auto& [name, v] : block_fields(blocks_[i])) b.put(name, std::span<const real>(*v));
+  }
+}
+
+void TransportRecorder::load_state(const StateIn& s) {
+  diag_.load_state(s.group("diagnostics"));
+  t_last_ = s.get_real("t_last");
+  block_start_ = s.get_real("block_start");
+  q_time_ = s.get_reals("q_time");
+  q_series_ = s.get_reals("q_series");
+  block_start_times_ = s.get_reals("block_start_times");
+  const StateIn blocks = s.group("blocks");
+  blocks_.clear();
+  for (std::size_t i = 0; i < block_start_times_.size(); ++i) {
+    const StateIn b = blocks.group(fmt::format("{:06d}", i));
+    DiagnosticsBlock blk;
+    blk.duration = b.get_real("duration");
+    blk.samples = static_cast<std::size_t>(b.get_uint("samples"));
+    blk.q_s = b.get_real("q_s");
+    for (const auto& [name, v] : block_fields(blk)) *v = b.get_reals(name);
+    blocks_.push_back(std::move(blk));
+  }
 }
 
 TransportSummary TransportRecorder::finish(const std::string& dir) {

@@ -24,6 +24,9 @@
 
 namespace ripples {
 
+class StateOut;
+class StateIn;
+
 // The steady-state averages of a run (also what summary.toml holds).
 struct TransportSummary {
   bool steady = false;
@@ -49,6 +52,9 @@ class TransportRecorder {
   // Closes the last (partial) block if it is at least half a block long, computes and writes the
   // summary (run file and summary.toml in dir); returns it.
   TransportSummary finish(const std::string& dir);
+  // Checkpoint: the diagnostics' state, the blocks so far and the q_s samples.
+  void save_state(StateOut& s) const;
+  void load_state(const StateIn& s);
   // Wall time spent in after_step so far [s] (the cost of the diagnostics).
   double seconds() const { return seconds_; }
 

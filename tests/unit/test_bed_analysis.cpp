@@ -1,0 +1,162 @@
+// Bed-profile estimators (analysis/bed_analysis) on synthetic noisy profiles with known answers:
+// a sinusoid (or a sum of them) sampled at column centres, with white noise, moving and growing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "ripples/analysis/bed_analysis.hpp"
+
+using namespace ripples;
+
+namespace {
+
+constexpr real kPi = std::numbers::pi_v<real>;
+
+// Z at the N column centres of [0, L): A cos(k (x - c t) + p) + noise.
+std::vector<real> profile(std::size_t n, real L, real A, std::size_t m, real c, real t, real p, real noise,
+                          std::mt19937_64& rng) {
+  std::normal_distribution<real> e(0, 1);
+  std::vector<real> z(n);
+  const real k = 2 * kPi * static_cast<real>(m) / L;
+  for (std::size_t j = 0; j < n; ++j) {
+    const real x = (static_cast<real>(j) + 0.5) * L / static_cast<real>(n);
+    z[j] = A * std::cos(k * (x - c * t) + p) + noise * e(rng);
+  }
+  return z;
+}
+
+}  // namespace
+
+TEST(BedAnalysis, ModeOfASinusoidHasItsAmplitudeAndPhase) {
+  std::mt19937_64 rng(1);
+  const auto z = profile(1700, 3400, 2.5, 6, 0, 0, 0.7, 0, rng);
+  const Mode m = mode(z, 3400, 6);
+  EXPECT_NEAR(m.amplitude, 2.5, 1e-12);
+  EXPECT_NEAR(m.phase, 0.7, 1e-12);
+  EXPECT_NEAR(m.wavelength, 3400.0 / 6, 1e-9);
+  // Other modes are empty.
+  EXPECT_LT(mode(z, 3400, 5).amplitude, 1e-12);
+}
+
+TEST(BedAnalysis, DominantModeAndAutocorrelationFindTheWavelengthInNoise) {
+  // Wavelength 3400/6 = 566.7 d with noise of the amplitude's size per column (rms/amp = 1):
+  // the mode's power is 1700 x larger than any noise mode's, so it is found exactly; the
+  // autocorrelation peak, refined by a parabola, within 2 % (its width is lambda/4 ~ 70 columns).
+  std::mt19937_64 rng(2);
+  const auto z = profile(1700, 3400, 1, 6, 0, 0, 0.3, 1, rng);
+  const Mode m = dominant_mode(z, 3400);
+  EXPECT_EQ(m.m, 6u);
+  EXPECT_NEAR(m.amplitude, 1, 0.1);  // noise adds ~ 2 sqrt(1/1700) = 0.05 to a mode
+  EXPECT_NEAR(autocorrelation_wavelength(z, 3400), 3400.0 / 6, 0.02 * 3400 / 6);
+  EXPECT_NEAR(rms_amplitude(z), std::sqrt(1 + 2 * 1.0), 0.05);  // sqrt(2 (A^2/2 + noise^2))
+}
+
+TEST(BedAnalysis, FlatNoiseHasNoAutocorrelationWavelengthBeyondTheNoise) {
+  // A profile with no pattern crosses zero at once: the wavelength found is meaningless, but the
+  // amplitude of the dominant mode is at the noise level (2 sigma / sqrt(N) times a few).
+  std::mt19937_64 rng(3);
+  const auto z = profile(1000, 2000, 0, 1, 0, 0, 0, 1, rng);
+  EXPECT_LT(dominant_mode(z, 2000).amplitude, 8 / std::sqrt(1000.0));
+}
+
+TEST(BedAnalysis, SpeedFromPhaseDriftAndFromProfileShifts) {
+  // c = 0.05 d sqrt(g/d) over t = 0..2000 (a drift of 100 d, a sixth of a wavelength per 600):
+  // both estimators within 2 % with noise at half the amplitude.
+  std::mt19937_64 rng(4);
+  const real L = 3400, c = 0.05;
+  const std::size_t m = 6, n = 1700;
+  std::vector<real> t, ph;
+  std::vector<std::vector<real>> rows;
+  for (int s = 0; s <= 40; ++s) {
+    const real ts = 50.0 * s;
+    rows.push_back(profile(n, L, 1, m, c, ts, 0.2, 0.5, rng));
+    t.push_back(ts);
+    ph.push_back(mode(rows.back(), L, m).phase);
+  }
+  const MeanError cp = phase_speed(t, ph, 2 * kPi * m / L);
+  EXPECT_NEAR(cp.mean, c, 0.02 * c);
+  EXPECT_LT(cp.error, 0.01 * c);
+  const MeanError cs = spacetime_speed(t, rows, L);
+  EXPECT_NEAR(cs.mean, c, 0.02 * c);
+}
+
+TEST(BedAnalysis, PhaseUnwrapsOverManyWavelengths) {
+  // Faster than a wavelength over the record: the phase wraps ~ 3 times; samples are closer than
+  // half a period (pi in phase), so unwrapping is unambiguous.
+  std::mt19937_64 rng(5);
+  const real L = 1000, c = 2;
+  std::vector<real> t, ph;
+  for (int s = 0; s <= 100; ++s) {
+    t.push_back(15.0 * s);
+    ph.push_back(mode(profile(500, L, 1, 3, c, t.back(), 0, 0.1, rng), L, 3).phase);
+  }
+  EXPECT_NEAR(phase_speed(t, ph, 2 * kPi * 3 / L).mean, c, 1e-3 * c);
+}
+
+TEST(BedAnalysis, ShiftOfAProfileIsFoundToAFractionOfAColumn) {
+  std::mt19937_64 rng(6);
+  const auto a = profile(800, 1600, 1, 4, 0, 0, 0, 0, rng);
+  const auto b = profile(800, 1600, 1, 4, 1, 7.3, 0, 0, rng);  // shifted by 7.3 d (3.65 columns)
+  EXPECT_NEAR(profile_shift(a, b, 1600), 7.3, 0.1);
+  EXPECT_NEAR(profile_shift(b, a, 1600), -7.3, 0.1);
+}
+
+TEST(BedAnalysis, GrowthRateOfANoisyGrowingMode) {
+  // |Z^(k)| = 0.5 exp(sigma t) with 3 % multiplicative noise on each sample; sigma = 2e-3 over
+  // 0..1000: the fit must be within 3 of its error bars and the error below 2 % of sigma.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<real> e(0, 1);
+  const real sigma = 2e-3;
+  std::vector<real> t, a;
+  for (int s = 0; s <= 50; ++s) {
+    t.push_back(20.0 * s);
+    a.push_back(0.5 * std::exp(sigma * t.back()) * (1 + 0.03 * e(rng)));
+  }
+  const MeanError g = growth_rate(t, a);
+  EXPECT_NEAR(g.mean, sigma, 3 * g.error);
+  EXPECT_LT(g.error, 0.02 * sigma);
+  EXPECT_THROW(growth_rate(std::vector<real>{0, 1, 2}, std::vector<real>{1, 0, 1}), std::invalid_argument);
+}
+
+#include "ripples/sim/dispersion.hpp"
+
+TEST(Dispersion, RecoversTheCoefficientsAndTheMostUnstableWavelength) {
+  // sigma = a phi_b k - b q_s k^2 with a = 1.2, b = 0.8, phi_b = 0.05, q_s = 2: k* = a phi_b /
+  // (2 b q_s) = 0.01875 (lambda* = 335 d). Growth rates at 8 k with errors 5 % of the peak rate;
+  // over 2000 draws the mean a, b, lambda* are within 2 % and their scatter matches the reported
+  // errors to 10 % (phi_b and q_s exact here, so only the fit contributes).
+  std::mt19937_64 rng(9);
+  std::normal_distribution<real> e(0, 1);
+  const real a = 1.2, b = 0.8, pb = 0.05, q = 2;
+  const real ks = a * pb / (2 * b * q), smax = a * pb * ks / 2;
+  std::vector<real> as, bs, ls;
+  real ea = 0, eb = 0, el = 0;
+  for (int rep = 0; rep < 2000; ++rep) {
+    std::vector<GrowthPoint> pts;
+    for (real f : {0.3, 0.5, 0.7, 0.9, 1.1, 1.3, 1.5, 1.7}) {
+      const real k = f * ks, sig = a * pb * k - b * q * k * k, err = 0.05 * smax;
+      pts.push_back({k, sig + err * e(rng), err});
+    }
+    const DispersionFit fit = fit_dispersion(pts, {pb, 0, 1}, {q, 0, 1});
+    as.push_back(fit.a.mean), bs.push_back(fit.b.mean), ls.push_back(fit.lambda_max.mean);
+    ea += fit.a.error / 2000, eb += fit.b.error / 2000, el += fit.lambda_max.error / 2000;
+  }
+  auto stats = [](const std::vector<real>& v) {
+    real m = 0, s = 0;
+    for (real x : v) m += x / v.size();
+    for (real x : v) s += (x - m) * (x - m) / (v.size() - 1);
+    return std::pair{m, std::sqrt(s)};
+  };
+  const auto [ma, sa] = stats(as);
+  const auto [mb, sb] = stats(bs);
+  const auto [ml, sl] = stats(ls);
+  EXPECT_NEAR(ma, a, 0.02 * a);
+  EXPECT_NEAR(mb, b, 0.02 * b);
+  EXPECT_NEAR(ml, 2 * kPi / ks, 0.02 * 2 * kPi / ks);
+  EXPECT_NEAR(sa / ea, 1, 0.1);
+  EXPECT_NEAR(sb / eb, 1, 0.1);
+  EXPECT_NEAR(sl / el, 1, 0.1);
+}
