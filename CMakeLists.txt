@@ -7,6 +7,9 @@ option(RIPPLES_CUDA "Build the CUDA backend (not implemented yet)" OFF)
 option(RIPPLES_TESTS "Build the test suite" ON)
 option(RIPPLES_BENCHMARKS "Build the benchmarks" ON)
 option(RIPPLES_NATIVE "Tune for the build machine (-march=native)" OFF)
+# Sanitizers on every target, compile and link: "address,undefined" or "thread" (docs/reliability.md).
+set(RIPPLES_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty")
+option(RIPPLES_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -33,6 +36,27 @@ if(RIPPLES_CUDA)
   message(WARNING "RIPPLES_CUDA: the CUDA backend is not implemented yet; the physics headers are CUDA-callable.")
 endif()
 
+if(RIPPLES_SANITIZE)
+  if(RIPPLES_SANITIZE MATCHES "thread" AND RIPPLES_SANITIZE MATCHES "address")
+    message(FATAL_ERROR "RIPPLES_SANITIZE: thread cannot be combined with address")
+  endif()
+  set(RIPPLES_SANITIZE_FLAGS -fsanitize=${RIPPLES_SANITIZE} -fno-omit-frame-pointer)
+  if(RIPPLES_SANITIZE MATCHES "undefined")
+    list(APPEND RIPPLES_SANITIZE_FLAGS -fno-sanitize-recover=all)  # a UBSan report fails the test
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      list(APPEND RIPPLES_SANITIZE_FLAGS -fsanitize=float-cast-overflow)  # in clang's "undefined" already
+    endif()
+  endif()
+  add_compile_options(${RIPPLES_SANITIZE_FLAGS} -g1)  # -g1: file and line in the reports
+  add_link_options(${RIPPLES_SANITIZE_FLAGS})
+endif()
+if(RIPPLES_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RIPPLES_FUZZ needs clang (libFuzzer): CC=clang-14 CXX=clang++-14")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for every library; fuzz/ links libFuzzer
+endif()
+
 # Version and git hash in a configured header.
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE RIPPLES_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
@@ -48,6 +72,10 @@ if(RIPPLES_TESTS)
 endif()
 if(RIPPLES_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(RIPPLES_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()
 
 find_program(CLANG_FORMAT clang-format)

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages that ripples needs to build, test and plot; with the argument
-# "bench", also LAMMPS for the side-by-side benchmark.
+# "bench", also LAMMPS for the side-by-side benchmark. clang-14, its sanitizer and libFuzzer
+# runtimes (libclang-rt-14-dev), LLVM's OpenMP with Archer (libomp-14-dev) and llvm-symbolizer
+# (llvm-14) are for the sanitizer and fuzzing jobs of `make test` (docs/reliability.md).
 # Idempotent: packages already present are not touched, and apt-get runs only if one is missing.
 set -euo pipefail
 packages=(
@@ -8,6 +10,7 @@ packages=(
   libtomlplusplus-dev libcli11-dev libfmt-dev libhdf5-dev hdf5-tools libfftw3-dev
   libopenmpi-dev openmpi-bin libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
+  clang-14 libclang-rt-14-dev libomp-14-dev llvm-14
 )
 if [ "${1:-}" = bench ]; then packages+=(lammps); fi
 missing=()

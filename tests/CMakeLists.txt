@@ -18,7 +18,7 @@ foreach(src ${RIPPLES_TEST_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE RIPPLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${layer})
 endforeach()
 
 # Command-line tests: scripts run against the built executable.
@@ -26,5 +26,5 @@ file(GLOB RIPPLES_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.
 foreach(script ${RIPPLES_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:ripples> ${CMAKE_CURRENT_SOURCE_DIR}/data)
-  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 600)
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 600 LABELS cli)
 endforeach()

@@ -535,7 +535,8 @@ TEST(ConfigToToml, TestConfigChangesEveryKey) {
     }
   }
   const ExplicitGrain default_grain;
-  const ExplicitGrain& g = every_key_changed().bed.grains[0];
+  const Config changed_config = every_key_changed();  // named: a reference into a temporary dangles
+  const ExplicitGrain& g = changed_config.bed.grains[0];
   EXPECT_NE(g.diameter, default_grain.diameter);
   EXPECT_NE(g.x, default_grain.x);
   EXPECT_NE(g.z, default_grain.z);

@@ -544,6 +544,10 @@ std::string read_text_file(const fs::path& path, std::string_view context) {
   if (fs::is_directory(status)) {
     fail("{}{}: cannot read: it is a directory, not a file", context, path.string());
   }
+  if (!fs::is_regular_file(status)) {
+    // A FIFO would block, /dev/zero would never end: only regular files are configurations.
+    fail("{}{}: cannot read: not a regular file", context, path.string());
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("{}{}: cannot read: {}", context, path.string(), std::strerror(errno));
   std::ostringstream text;

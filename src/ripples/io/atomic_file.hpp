@@ -26,6 +26,11 @@ class AtomicFile {
   const std::string& temp_path() const { return temp_; }
   void commit() {
     std::error_code ec;
+    // Never replace a device, a FIFO or a folder (ripples bed -o /dev/null as root would).
+    const auto st = std::filesystem::symlink_status(target_, ec);
+    if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+      throw IoError(fmt::format("'{}': exists and is not a regular file; not replacing it", target_));
+    ec.clear();
     std::filesystem::rename(temp_, target_, ec);
     if (ec)
       throw IoError(

@@ -77,7 +77,13 @@ void add_lattice(Grains& g, const Config& cfg, std::uint64_t count, real z0, std
       throw std::runtime_error(fmt::format(
           "bed.count = {}: the grains do not fit below domain.height = {} even on a loose lattice",
           cfg.bed.count, cfg.domain.height));
-    g.add(draw_diameter(cfg.grain_size, rng), x, z, jitter(rng), jitter(rng), 0, false);
+    // One draw per statement: the order of evaluation of function arguments is unspecified
+    // (g++ and clang differ), and a seed must pour the same bed with either. This is the order
+    // g++ used, so beds poured before keep their grains.
+    const real vz0 = jitter(rng);
+    const real vx0 = jitter(rng);
+    const real dia = draw_diameter(cfg.grain_size, rng);
+    g.add(dia, x, z, vx0, vz0, 0, false);
   }
 }
 

@@ -1,0 +1,164 @@
+#!/usr/bin/env bash
+# Bad input beyond bad configs (issue 7 item 3): config files that are missing, unreadable or not
+# TOML; output that cannot be written (read-only folders, a full disk, /dev/full); bed files that
+# are missing, corrupt or truncated. Each must stop with a non-zero exit code (2: the config or
+# the command line, 3: the run) and a message naming what is wrong, never a crash (134, 139) or
+# a hang. Cases that need root (mount, mknod) or a non-root user (chmod) say why they are skipped.
+set -u
+ripples=$1 data=$2
+fuzz=$data/fuzz
+fail=0 n=0 skipped=0
+work=$(mktemp -d)
+mounts=()
+cleanup() {
+  for m in "${mounts[@]}"; do umount "$m" 2>/dev/null; done
+  chmod -R u+rwx "$work" 2>/dev/null
+  rm -rf "$work"
+}
+trap cleanup EXIT
+chmod 755 "$work"  # cases run as nobody read their files here
+cd "$work" || exit 1
+
+check() {  # name, expected exit code, regex the message must match, command...
+  local name=$1 code=$2 expect=$3; shift 3
+  n=$((n + 1))
+  local out rc
+  out=$(timeout 30 "$@" 2>&1); rc=$?
+  if [ "$rc" -eq 124 ]; then echo "FAIL $name: no answer within 30 s (a hang)"; fail=$((fail + 1)); return 1; fi
+  if [ "$rc" -ne "$code" ]; then echo "FAIL $name: exit $rc, expected $code: $out"; fail=$((fail + 1)); return 1; fi
+  if ! grep -qE -- "$expect" <<<"$out"; then
+    echo "FAIL $name: message '$out' does not match '$expect'"; fail=$((fail + 1)); return 1
+  fi
+  echo "ok   $name: $(tail -n 1 <<<"$out")"
+}
+skip() { echo "skip $1: $2"; skipped=$((skipped + 1)); }
+fail_case() { echo "FAIL $1: $2"; fail=$((fail + 1)); }
+
+# As root, chmod does not stop reads or writes: those cases run as nobody when setpriv can.
+as_user=()
+if [ "$(id -u)" -eq 0 ]; then
+  if command -v setpriv >/dev/null && setpriv --reuid=65534 --regid=65534 --clear-groups "$ripples" --version >/dev/null 2>&1; then
+    as_user=(setpriv --reuid=65534 --regid=65534 --clear-groups)
+  else
+    as_user=(none)
+  fi
+fi
+can_mount=0
+mkdir probe_mount
+if mount -t tmpfs -o size=4k tmpfs probe_mount 2>/dev/null; then can_mount=1; umount probe_mount; fi
+
+# ---- Config files.
+check missing_file_config 2 "nonexistent.toml: cannot read: no such file" "$ripples" config nonexistent.toml
+check missing_file_bed 2 "nonexistent.toml: cannot read: no such file" "$ripples" bed nonexistent.toml -o bed.h5 &&
+  if [ -e bed.h5 ]; then fail_case missing_file_bed "wrote bed.h5"; fi
+printf '[time]\nduration = 1\n' > unreadable.toml
+chmod 000 unreadable.toml
+if [ "${as_user[0]:-}" = none ]; then
+  skip unreadable_file "running as root without setpriv: chmod 000 does not stop root from reading"
+else
+  check unreadable_file 2 "unreadable.toml: cannot read: Permission denied" "${as_user[@]}" "$ripples" run unreadable.toml
+fi
+head -c 600 "$fuzz/bed/rough.h5" > binary.toml  # an HDF5 file's first bytes
+check binary_not_toml 2 "binary.toml: TOML syntax error at line 1, column 1" "$ripples" run binary.toml
+printf 'This is a note, not a configuration.\n' > prose.toml
+check prose_not_toml 2 "prose.toml: TOML syntax error at line 1" "$ripples" run prose.toml
+mkfifo fifo.toml  # not a regular file: refused, not read (a reader would wait for a writer forever)
+check fifo_config 2 "fifo.toml: cannot read" "$ripples" run fifo.toml
+
+# ---- Output that cannot be written.
+quick='[domain]\nlx = 6\nheight = 20\n[bed]\nsource = "file"\nfile = "%s"\n[time]\nduration = %s\n[wind]\nenabled = false\n[output]\ndir = "%s"\nsnapshot_interval = 0.02\nprogress_interval = 0\n'
+# shellcheck disable=SC2059
+printf "$quick" "$fuzz/bed/rough.h5" 0.01 out > ok.toml
+check saved_bed_runs 0 "done: " "$ripples" run ok.toml  # the baseline of the cases below
+rm -rf out
+touch a_file
+# shellcheck disable=SC2059
+printf "$quick" "$fuzz/bed/rough.h5" 0.01 a_file/out > under_file.toml
+check output_under_a_file 3 'output.dir = "a_file/out": cannot create it' "$ripples" run under_file.toml
+mkdir ro_dir
+chmod 555 ro_dir
+chmod 644 ok.toml
+# shellcheck disable=SC2059
+printf "$quick" "$fuzz/bed/rough.h5" 0.01 ro_dir/out > in_ro_dir.toml
+# shellcheck disable=SC2059
+printf "$quick" "$fuzz/bed/rough.h5" 0.01 ro_dir > ro_dir.toml
+if [ "${as_user[0]:-}" = none ]; then
+  skip output_in_read_only_dir "running as root without setpriv: chmod 555 does not stop root from writing"
+else
+  check output_in_read_only_dir 3 'output.dir = "ro_dir/out": cannot create it: Permission denied' "${as_user[@]}" "$ripples" run in_ro_dir.toml
+  check output_is_read_only_dir 3 'output.dir = "ro_dir" is not writable' "${as_user[@]}" "$ripples" run ro_dir.toml
+fi
+if [ "$can_mount" -eq 1 ]; then
+  mkdir ro_fs && mount -t tmpfs -o ro,size=64k tmpfs ro_fs && mounts+=("$work/ro_fs")
+  # shellcheck disable=SC2059
+  printf "$quick" "$fuzz/bed/rough.h5" 0.01 ro_fs/out > ro_fs.toml
+  check output_on_read_only_fs 3 'output.dir = "ro_fs/out": cannot create it: Read-only file system' "$ripples" run ro_fs.toml
+  # A disk that fills while writing: config.toml, bed.h5, run.h5 or run.xdmf, depending on the size.
+  mkdir full && mount -t tmpfs -o size=4k tmpfs full && mounts+=("$work/full")
+  # shellcheck disable=SC2059
+  printf "$quick" "$fuzz/bed/rough.h5" 5 full/out > full.toml
+  for size in 4k 12k 40k 100k; do
+    rm -rf full/out
+    mount -o remount,size=$size full
+    check "disk_full_at_$size" 3 "full/out/(config\.toml|bed\.h5|run\.h5|run\.xdmf)[.a-z]*'?:? .*(cannot|No space)|cannot write full/out/" "$ripples" run full.toml
+  done
+else
+  skip output_on_read_only_fs "mount is not permitted here (needs root)"
+  skip disk_full "mount is not permitted here (needs root): no tiny file system to fill"
+fi
+check config_to_dev_full 3 "stdout|No space|cannot write" bash -c '"$0" config "$1" > /dev/full' "$ripples" ok.toml
+if [ "$(id -u)" -eq 0 ]; then
+  mknod null_device c 1 3  # like /dev/null: a bed written "to" it must not replace the device
+  check bed_onto_device 3 "null_device" "$ripples" bed "$data/cli/falling_grain.toml" -o null_device
+  if [ ! -c null_device ]; then fail_case bed_onto_device "the device node was replaced by a regular file"; fi
+else
+  skip bed_onto_device "mknod needs root"
+fi
+check bed_into_missing_dir 3 "nodir/bed.h5" "$ripples" bed "$data/cli/falling_grain.toml" -o nodir/bed.h5
+
+# ---- Bed files (bed.source = "file"): refused with exit 3 and a message naming the file.
+bed_case() {  # name, bed file, regex
+  # shellcheck disable=SC2059
+  printf "$quick" "$2" 0.01 "out_$1" > "bed_$1.toml"
+  check "bed_$1" 3 "$3" "$ripples" run "bed_$1.toml"
+  if [ -e "out_$1/run.h5" ]; then fail_case "bed_$1" "a run started from a refused bed"; fi
+}
+bed_case missing "$work/missing.h5" "missing.h5': no such file"
+: > empty.h5
+bed_case empty "$work/empty.h5" "empty.h5': not an HDF5 file"
+bed_case text "$data/cli/small_bed.toml" "small_bed.toml': not an HDF5 file"
+bed_case truncated_half "$fuzz/bed/rough_truncated_half.h5" "rough_truncated_half.h5': cannot open HDF5 file: truncated file"
+bed_case truncated_2k "$fuzz/bed/rough_truncated_2k.h5" "rough_truncated_2k.h5': cannot open HDF5 file: truncated file"
+bed_case superblock_only "$fuzz/bed/rough_superblock_only.h5" "rough_superblock_only.h5': cannot open HDF5 file: truncated file"
+if /usr/bin/python3 -c "import h5py" 2>/dev/null; then
+  /usr/bin/python3 - "$fuzz/bed/rough.h5" <<'PY'
+import shutil, sys, h5py
+shutil.copy(sys.argv[1], "nan.h5")
+with h5py.File("nan.h5", "r+") as f:
+    x = f["grains/x"][:]
+    x[3] = float("nan")
+    f["grains/x"][:] = x
+shutil.copy(sys.argv[1], "version.h5")
+with h5py.File("version.h5", "r+") as f:
+    f.attrs["format_version"] = 2
+with h5py.File("other.h5", "w") as f:
+    f["x"] = [1.0, 2.0]
+PY
+  bed_case nan "$work/nan.h5" "nan.h5': /grains/x\[3\] is not finite"
+  bed_case format_version "$work/version.h5" "version.h5': format_version 2 is not supported"
+  bed_case not_a_bed "$work/other.h5" "other.h5': missing attribute format"
+else
+  skip bed_nan "python3-h5py is not installed"
+fi
+# Found by fuzz/fuzz_bed (docs/reliability.md): a dataset that claims 2^53 grains.
+bed_case huge_dataset "$fuzz/crashes/bed/ours_huge_dims_bad_alloc.h5" "ours_huge_dims_bad_alloc.h5'.*/grains/"
+# Found by fuzz/fuzz_bed: corrupt global heaps on which HDF5 1.10.8 itself crashes or loops.
+# Two corrupt beds crash (SIGSEGV) and hang HDF5 1.10.8 itself, in H5HG_read on a corrupt
+# variable-length string attribute (h5dump and h5py crash on them too): ripples cannot refuse them
+# until it checks a whole-file checksum before HDF5 parses the file (docs/reliability.md, issue 7
+# open). Known defects, shown as skipped, not as passes; the inputs stay in tests/data/fuzz/crashes.
+skip bed_hdf5_crash "KNOWN DEFECT: HDF5 1.10.8 segfaults on $fuzz/crashes/bed/hdf5_vlen_string_segv.h5"
+skip bed_hdf5_hang "KNOWN DEFECT: HDF5 1.10.8 loops forever on $fuzz/crashes/bed/hdf5_vlen_string_hang.h5"
+
+echo "$((n - fail)) passed, $fail failed, $skipped skipped"
+[ "$fail" -eq 0 ]
