@@ -54,6 +54,8 @@ def fit_stretched_exponential(l, psi, err):
 def fit_power_law(l, psi, err, lo=10.0, hi=1000.0):
     """psi_b(l) = C (d / l)^alpha over [lo, hi] d: a weighted straight line in log-log."""
     ok = (psi > 0) & (err > 0) & (l >= lo) & (l <= hi)
+    if ok.sum() < 4:
+        raise ValueError(f"only {int(ok.sum())} bins with hops of {lo:g}-{hi:g} d: too few for a power law")
     x, y, sy = np.log(l[ok]), np.log(psi[ok]), err[ok] / psi[ok]
     w = 1 / sy ** 2
     A = np.vstack([np.ones_like(x), x]).T
@@ -118,6 +120,7 @@ def run_figures(path, out):
                              range_d=[10.0, 1000.0])
     except (np.linalg.LinAlgError, ValueError) as e:
         print(f"psi_b fit failed: {e}", file=sys.stderr)
+        axs[1].text(0.05, 0.05, f"no fit: {e}", transform=axs[1].transAxes, fontsize=7)
     axs[1].set_xscale("log")
     axs[1].set_yscale("log")
     axs[1].set_xlabel(r"hop length $\ell/d$")
