@@ -79,6 +79,7 @@ const std::vector<std::string> kAllKeys = {"domain.lx",
                                            "output.track_interval",
                                            "output.profile_interval",
                                            "output.average_start",
+                                           "wind.threshold_file",
                                            "output.checkpoint_interval",
                                            "output.checkpoint_wall_interval",
                                            "checks.interval",
@@ -530,7 +531,7 @@ TEST(ConfigToToml, TestConfigChangesEveryKey) {
   const auto defaults = key_values(to_toml(Config{}));
   const auto changed = key_values(to_toml(every_key_changed()));
   for (const std::string& key : kAllKeys) {
-    if (key != "bed.csv") {
+    if (key != "bed.csv" && key != "wind.threshold_file") {  // read once, then emptied
       EXPECT_NE(defaults.at(key), changed.at(key)) << key;
     }
   }

@@ -91,3 +91,27 @@ TEST(Sweep, ABadValueStopsTheSweepBeforeItRuns) {
   }
   EXPECT_THROW(make_sweep("", "base", ".", {}, {{"wind.no_such_key", {"4"}}}, "/tmp/sw"), ConfigError);
 }
+
+TEST(Threshold, ACaseGivesTheWindAsAMultipleOfAMeasuredThreshold) {
+  std::vector<ThresholdPoint> pts = {{4, 0.1, 0.01, true}, {5, 0.3, 0.01, true}, {6, 0.6, 0.02, true}};
+  const ThresholdFit f = fit_threshold(pts);
+  const auto dir = std::filesystem::temp_directory_path() / "ripples_test_threshold_case";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "threshold.toml") << threshold_toml(f, 500, 22);
+  const Config c = parse_config("[wind]\nu_star_over_threshold = 3\nthreshold_file = \"threshold.toml\"\n", "case",
+                                dir.string());
+  EXPECT_DOUBLE_EQ(c.wind.u_threshold, f.u_threshold);
+  EXPECT_TRUE(c.wind.threshold_file.empty());
+  // Measured at another density ratio: refused, naming the file.
+  try {
+    parse_config("[wind]\ndensity_ratio = 2000\nu_star_over_threshold = 3\nthreshold_file = \"threshold.toml\"\n",
+                 "case", dir.string());
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("threshold.toml"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_config("[wind]\nu_star_over_threshold = 3\nu_threshold = 1\nthreshold_file = \"threshold.toml\"\n",
+                            "case", dir.string()),
+               ConfigError);
+  std::filesystem::remove_all(dir);
+}

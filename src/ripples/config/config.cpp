@@ -14,6 +14,8 @@
 #include <fmt/ranges.h>
 #include <toml++/toml.h>
 
+#include "ripples/config/threshold_file.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -224,6 +226,8 @@ void fields(V& v, S& s) {
   v.field("u_star_over_threshold", s.u_star_over_threshold,
           {non_negative, "-", "u_* / u_th, with u_threshold"});
   v.field("u_threshold", s.u_threshold, {non_negative, "sqrt(g d)", "threshold shear velocity u_th"});
+  v.field("threshold_file", s.threshold_file,
+          {any, "path", "threshold.toml of `ripples threshold`: sets u_threshold; to_toml writes the value and empties this"});
   v.field("ramp_time", s.ramp_time, {non_negative, "sqrt(d/g)", "u_* ramps up linearly over this time; 0: at once"});
   v.field("solve_every", s.solve_every, {at_least(1), "-", "DEM steps between fluid solves (n_f)"});
   v.field("averaging_time", s.averaging_time,
@@ -1023,6 +1027,13 @@ Config parse_config(const std::string& toml_text, const std::string& origin,
   reader.finish();
   derive_tangential_defaults(root, cfg.contact);
   derive_wind_defaults(root, origin, cfg.wind);
+  if (!cfg.wind.threshold_file.empty()) {
+    if (cfg.wind.u_threshold > 0)
+      fail("{}: give wind.u_threshold or wind.threshold_file, not both", origin);
+    cfg.wind.u_threshold =
+        read_threshold(resolve(cfg.wind.threshold_file, base_dir), cfg.wind.density_ratio, cfg.wind.reynolds);
+    cfg.wind.threshold_file.clear();
+  }
   if (!cfg.bed.file.empty()) cfg.bed.file = resolve(cfg.bed.file, base_dir);
   load_csv_grains(cfg.bed, origin, base_dir);
   try {

@@ -85,6 +85,9 @@ struct WindConfig {
   real shields = 0;                // theta = rho_f u_*^2 / ((rho_p - rho_f) g d)
   real u_star_over_threshold = 0;  // u_* / u_th, with u_threshold
   real u_threshold = 0;            // [sqrt(g d)] u_th for u_star_over_threshold
+  // threshold.toml of `ripples threshold`: sets u_threshold (checked against s and R); read once,
+  // then emptied like bed.csv (the effective configuration holds the value).
+  std::string threshold_file;
   real ramp_time = 0;              // [sqrt(d/g)] u_* grows linearly from 0 over this time
   // Coupling.
   std::uint64_t solve_every = 10;  // n_f: DEM steps between fluid solves
