@@ -1,3 +1,9 @@
 # bed45k: the DEM step on a settled bed of 45,000 grains (see bench/README.md).
 add_executable(bench_bed45k bed45k.cpp)
 target_link_libraries(bench_bed45k PRIVATE ripples_engine CLI11::CLI11)
+
+# coupled_step: the coupled (wind) step against the DEM step in transport, and the fluid solve's
+# share of it (docs/performance.md, "The coupled step").
+add_executable(bench_coupled_step coupled_step.cpp)
+target_link_libraries(bench_coupled_step PRIVATE ripples_engine CLI11::CLI11)
+target_compile_options(bench_coupled_step PRIVATE -Wall -Wextra)
