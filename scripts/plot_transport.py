@@ -51,17 +51,21 @@ def fit_stretched_exponential(l, psi, err):
     return p, np.sqrt(np.diag(cov)), chi2, int(ok.sum()) - 2, model
 
 
+def weighted_line(x, y, sigma):
+    """y = a + b x by least squares with weights 1/sigma^2: (a, b), their covariance, chi2."""
+    w = 1 / sigma ** 2
+    A = np.vstack([np.ones_like(x), x]).T
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    a, b = cov @ (A.T @ (w * y))
+    return a, b, cov, float(np.sum(w * (y - a - b * x) ** 2))
+
+
 def fit_power_law(l, psi, err, lo=10.0, hi=1000.0):
     """psi_b(l) = C (d / l)^alpha over [lo, hi] d: a weighted straight line in log-log."""
     ok = (psi > 0) & (err > 0) & (l >= lo) & (l <= hi)
     if ok.sum() < 4:
         raise ValueError(f"only {int(ok.sum())} bins with hops of {lo:g}-{hi:g} d: too few for a power law")
-    x, y, sy = np.log(l[ok]), np.log(psi[ok]), err[ok] / psi[ok]
-    w = 1 / sy ** 2
-    A = np.vstack([np.ones_like(x), x]).T
-    cov = np.linalg.inv(A.T @ (A * w[:, None]))
-    a, b = cov @ (A.T @ (w * y))
-    chi2 = float(np.sum(w * (y - a - b * x) ** 2))
+    a, b, cov, chi2 = weighted_line(np.log(l[ok]), np.log(psi[ok]), err[ok] / psi[ok])
     return np.exp(a), -b, np.sqrt(cov[1, 1]), chi2, int(ok.sum()) - 2
 
 
@@ -220,10 +224,7 @@ def sweep_figures(path, threshold, out):
     fig, ax = plt.subplots(figsize=(5, 4))
     ax.errorbar(u / uth, y, yerr=ey, fmt="o", label="ripples")
     if above.sum() >= 2:
-        w = 1 / np.maximum(ey[above], 1e-12) ** 2
-        X = np.vstack([np.ones(above.sum()), u[above] / uth]).T
-        cov = np.linalg.inv(X.T @ (X * w[:, None]))
-        a, b = cov @ (X.T @ (w * y[above]))
+        a, b, cov, _ = weighted_line(u[above] / uth, y[above], np.maximum(ey[above], 1e-12))
         xx = np.linspace(1, max(u / uth) * 1.05, 50)
         ax.plot(xx, a + b * xx, "r-", label=f"linear fit: slope {b:.3f} $\\pm$ {np.sqrt(cov[1, 1]):.3f}")
         fits["erosion_rate_line"] = dict(intercept=[a, np.sqrt(cov[0, 0])], slope=[b, np.sqrt(cov[1, 1])],

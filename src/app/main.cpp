@@ -13,9 +13,9 @@
 #include <fstream>
 #include <numbers>
 #include <optional>
-#include <sstream>
 
 #include "ripples/config/config.hpp"
+#include "ripples/config/toml_file.hpp"
 #include "ripples/io/run_output.hpp"
 #include "ripples/io/h5.hpp"
 #include "ripples/sim/dispersion.hpp"
@@ -48,14 +48,10 @@ std::string read_case(const std::string& case_file, std::string& origin, std::st
   origin = "the built-in case";
   base_dir = ".";
   if (case_file.empty()) return "";
-  std::ifstream in(case_file);
-  if (!in) throw ConfigError(fmt::format("{}: cannot read the case file", case_file));
-  std::ostringstream s;
-  s << in.rdbuf();
   origin = case_file;
   const auto parent = std::filesystem::path(case_file).parent_path();
   base_dir = parent.empty() ? "." : parent.string();
-  return s.str();
+  return read_text_file(case_file, "case file ");
 }
 
 // Sine beds of several modes at one wind; sigma(k) from each run's followed mode, fitted by

@@ -171,8 +171,7 @@ DiagnosticsBlock TransportDiagnostics::take_block() {
   b.hops = hops_;
   duration_ = q_sum_ = 0;
   samples_ = 0;
-  for (auto* v : {&phi_, &flux_, &vf_, &coll_, &psi_, &hop_h_, &short_, &ero_, &dep_, &hop_flux_, &hops_})
-    std::fill(v->begin(), v->end(), 0);
+  for (const auto& [name, v] : sums(*this)) std::fill(v->begin(), v->end(), 0);
   return b;
 }
 
@@ -186,10 +185,7 @@ void TransportDiagnostics::save_state(StateOut& s) const {
   s.put("duration", duration_);
   s.put("q_sum", q_sum_);
   s.put("samples", static_cast<std::uint64_t>(samples_));
-  const std::pair<const char*, const std::vector<real>*> sums[] = {
-      {"phi", &phi_}, {"flux", &flux_}, {"vf", &vf_}, {"coll", &coll_}, {"psi", &psi_}, {"hop_h", &hop_h_},
-      {"short", &short_}, {"ero", &ero_}, {"dep", &dep_}, {"hop_flux", &hop_flux_}, {"hops", &hops_}};
-  for (const auto& [name, v] : sums) s.put(name, std::span<const real>(*v));
+  for (const auto& [name, v] : sums(*this)) s.put(name, std::span<const real>(*v));
 }
 
 void TransportDiagnostics::load_state(const StateIn& s) {
@@ -204,10 +200,7 @@ void TransportDiagnostics::load_state(const StateIn& s) {
   duration_ = s.get_real("duration");
   q_sum_ = s.get_real("q_sum");
   samples_ = static_cast<std::size_t>(s.get_uint("samples"));
-  const std::pair<const char*, std::vector<real>*> sums[] = {
-      {"phi", &phi_}, {"flux", &flux_}, {"vf", &vf_}, {"coll", &coll_}, {"psi", &psi_}, {"hop_h", &hop_h_},
-      {"short", &short_}, {"ero", &ero_}, {"dep", &dep_}, {"hop_flux", &hop_flux_}, {"hops", &hops_}};
-  for (const auto& [name, v] : sums) s.get(name, *v, v->size());
+  for (const auto& [name, v] : sums(*this)) s.get(name, *v, v->size());
 }
 
 }  // namespace ripples

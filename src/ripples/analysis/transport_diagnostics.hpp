@@ -18,6 +18,7 @@
 // binned by dz; P_coll(z) is their normalised histogram.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -103,6 +104,14 @@ class TransportDiagnostics {
   std::vector<real> x_prev_, x_unwrapped_;
   std::vector<std::uint32_t> below_;  // levels at or below the grain at the last sample
   std::vector<real> x_up_, apex_;     // per grain and level: take-off x (NaN: no hop), apex
+  // The block sums by name (checkpoint, reset), const or not with *this.
+  template <class Self>
+  static auto sums(Self& d) {
+    return std::array{std::pair{"phi", &d.phi_},     std::pair{"flux", &d.flux_},   std::pair{"vf", &d.vf_},
+                      std::pair{"coll", &d.coll_},   std::pair{"psi", &d.psi_},     std::pair{"hop_h", &d.hop_h_},
+                      std::pair{"short", &d.short_}, std::pair{"ero", &d.ero_},     std::pair{"dep", &d.dep_},
+                      std::pair{"hop_flux", &d.hop_flux_}, std::pair{"hops", &d.hops_}};
+  }
   // Block sums.
   real duration_ = 0, q_sum_ = 0;
   std::size_t samples_ = 0;

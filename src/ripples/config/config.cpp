@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "ripples/config/threshold_file.hpp"
+#include "ripples/config/toml_file.hpp"
 
 #include <algorithm>
 #include <array>
@@ -478,6 +479,8 @@ class Reader {
   std::vector<std::string> known_;
 };
 
+}  // namespace
+
 toml::table parse_toml(const std::string& text, const std::string& origin) {
   try {
     return toml::parse(std::string_view(text), std::string_view(origin));
@@ -487,6 +490,8 @@ toml::table parse_toml(const std::string& text, const std::string& origin) {
          e.description());
   }
 }
+
+namespace {
 
 // kt and gamma_t follow the kn and gamma_n of the file unless they are given themselves.
 void derive_tangential_defaults(const toml::table& root, ContactConfig& c) {
@@ -537,6 +542,8 @@ void derive_wind_defaults(const toml::table& root, const std::string& origin, Wi
 // ------------------------------------------------------------------------------------------------
 // Files.
 
+}  // namespace
+
 // The whole file; a missing, unreadable or non-regular file is a ConfigError that names it.
 std::string read_text_file(const fs::path& path, std::string_view context) {
   std::error_code ec;
@@ -559,6 +566,8 @@ std::string read_text_file(const fs::path& path, std::string_view context) {
   if (in.bad()) fail("{}{}: cannot read: read error", context, path.string());
   return text.str();
 }
+
+namespace {
 
 // Paths in the configuration are stored absolute, so that the effective configuration written
 // anywhere (to_toml) still points at the same files.

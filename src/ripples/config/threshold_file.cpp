@@ -1,27 +1,17 @@
 #include "ripples/config/threshold_file.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include "ripples/config/config.hpp"
+#include "ripples/config/toml_file.hpp"
 
 namespace ripples {
 
 real read_threshold(const std::string& path, real density_ratio, real reynolds) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(fmt::format("wind.threshold_file = \"{}\": cannot read it", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  toml::table t;
-  try {
-    t = toml::parse(text.str(), path);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("wind.threshold_file = \"{}\": not a threshold file: {}", path, e.description()));
-  }
+  const std::string context = fmt::format("wind.threshold_file = \"{}\": ", path);
+  const toml::table t = parse_toml(read_text_file(path, context), context + path);
   const auto s = t["density_ratio"].value<double>(), R = t["reynolds"].value<double>();
   const toml::array* u = t["u_threshold"].as_array();
   if (!s || !R || !u || u->size() != 2 || !(*u)[0].value<double>())

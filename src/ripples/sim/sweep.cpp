@@ -16,7 +16,7 @@
 #include <thread>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
+#include "ripples/config/toml_file.hpp"
 
 #include "ripples/io/h5.hpp"
 #include "ripples/io/run_output.hpp"
@@ -32,23 +32,6 @@ namespace fs = std::filesystem;
 template <class... Args>
 [[noreturn]] void fail(fmt::format_string<Args...> f, Args&&... args) {
   throw ConfigError(fmt::format(f, std::forward<Args>(args)...));
-}
-
-std::string read_file(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail("{} {}: cannot read it", what, path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-toml::table parse(const std::string& text, const std::string& origin) {
-  try {
-    return toml::parse(std::string_view(text), std::string_view(origin));
-  } catch (const toml::parse_error& e) {
-    fail("{}: TOML syntax error at line {}, column {}: {}", origin, e.source().begin.line, e.source().begin.column,
-         e.description());
-  }
 }
 
 // A value node as TOML text ("4.5", "\"rough\"", "[1, 2]").
@@ -75,7 +58,7 @@ void flatten(const toml::table& t, const std::string& prefix, std::vector<std::p
 
 // Sets `key` (dotted) of `root` to the TOML value text.
 void set_key(toml::table& root, const std::string& key, const std::string& text, const std::string& where) {
-  const toml::table doc = parse("v = " + text, where);
+  const toml::table doc = parse_toml("v = " + text, where);
   const toml::node& value = *doc.get("v");
   toml::table* t = &root;
   std::size_t start = 0;
@@ -103,7 +86,7 @@ std::string run_name(std::size_t index, const std::vector<std::pair<std::string,
     std::string clean;
     for (char c : v)
       if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+') clean += c;
-    name += "_" + short_key(k) + "=" + clean.substr(0, 24);
+    name += fmt::format("_{}={}", short_key(k), clean.substr(0, 24));  // (a chain of + makes g++ 12 warn, -Wrestrict)
   }
   return name;
 }
@@ -138,7 +121,7 @@ SweepPlan make_sweep(const std::string& base_case_text, const std::string& origi
                      const std::string& out_dir) {
   SweepPlan plan;
   plan.dir = out_dir;
-  const toml::table base = parse(base_case_text, origin);
+  const toml::table base = parse_toml(base_case_text, origin);
   std::size_t total = 1;
   for (const auto& [k, vs] : grid) {
     if (vs.empty()) fail("sweep: {} lists no values", k);
@@ -161,7 +144,7 @@ SweepPlan make_sweep(const std::string& base_case_text, const std::string& origi
 }
 
 SweepPlan load_sweep(const std::string& path, const std::string& out_dir) {
-  const toml::table spec = parse(read_file(path, "sweep file"), path);
+  const toml::table spec = parse_toml(read_text_file(path, "sweep file "), path);
   const fs::path parent = fs::path(path).parent_path();
   const std::string spec_dir = parent.empty() ? "." : parent.string();
   std::string base_text, base_origin = "the built-in case", base_dir = spec_dir;
@@ -175,7 +158,7 @@ SweepPlan load_sweep(const std::string& path, const std::string& out_dir) {
       const auto* s = v.as_string();
       if (!s) fail("{}: case: expected a string (a case file)", path);
       const fs::path p = fs::path(s->get()).is_absolute() ? fs::path(s->get()) : fs::path(spec_dir) / s->get();
-      base_text = read_file(p.string(), "case file");
+      base_text = read_text_file(p, "case file ");
       base_origin = p.string();
       base_dir = p.parent_path().empty() ? "." : p.parent_path().string();
     } else if (key == "jobs") {
@@ -215,7 +198,7 @@ SweepPlan load_sweep(const std::string& path, const std::string& out_dir) {
   if (grid.empty() && explicit_runs.empty()) fail("{}: no runs: give a [grid] of values or [[run]] tables", path);
   SweepPlan plan = make_sweep(base_text, base_origin, base_dir, fixed, grid, out_dir);
   plan.jobs = jobs;
-  const toml::table base = parse(base_text, base_origin);
+  const toml::table base = parse_toml(base_text, base_origin);
   for (const auto& values : explicit_runs) {
     for (const auto& [k, v] : values)
       if (std::find(plan.keys.begin(), plan.keys.end(), k) == plan.keys.end()) plan.keys.push_back(k);
@@ -305,7 +288,7 @@ SweepOutcome run_sweep(const SweepPlan& plan, const std::string& executable) {
 }
 
 TransportSummary read_summary_toml(const std::string& path) {
-  const toml::table t = parse(read_file(path, "summary"), path);
+  const toml::table t = parse_toml(read_text_file(path, "summary "), path);
   TransportSummary s;
   auto num = [&](const char* k) {
     const toml::node* n = t.get(k);
