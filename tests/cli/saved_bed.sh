@@ -13,12 +13,16 @@ bed, run = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
 snaps = sorted(run["snapshots"])
 first = run["snapshots"][snaps[0]]
 assert first.attrs["step"] == 0
-pos = first["position"][:]
+# Grains by id: the run re-sorts them by cell (neighbor.sort_every), which changes their order.
+def by_id(g, name):
+    return g[name][:][np.argsort(g["id"][:])]
+pos = by_id(first, "position")
 # The run starts exactly from the saved bed.
-assert np.array_equal(pos[:, 0], bed["grains/x"][:]) and np.array_equal(pos[:, 2], bed["grains/z"][:])
-assert np.array_equal(first["diameter"][:], bed["grains/diameter"][:])
+bx, bz = by_id(bed["grains"], "x"), by_id(bed["grains"], "z")
+assert np.array_equal(pos[:, 0], bx) and np.array_equal(pos[:, 2], bz)
+assert np.array_equal(by_id(first, "diameter"), by_id(bed["grains"], "diameter"))
 # A settled bed stays settled: no grain moves by more than a hundredth of a diameter in 0.5.
-last = run["snapshots"][snaps[-1]]["position"][:]
+last = by_id(run["snapshots"][snaps[-1]], "position")
 dx = np.abs(last[:, 0] - pos[:, 0]); dx = np.minimum(dx, 30 - dx)
 assert np.max(np.hypot(dx, last[:, 2] - pos[:, 2])) < 0.01, np.max(dx)
 cfg = run["config"][()]

@@ -39,6 +39,7 @@ const std::vector<std::string> kAllKeys = {"domain.lx",
                                            "time.steps_per_contact",
                                            "time.duration",
                                            "neighbor.skin",
+                                           "neighbor.sort_every",
                                            "bed.source",
                                            "bed.file",
                                            "bed.count",
@@ -161,6 +162,7 @@ void expect_same(const Config& a, const Config& b) {
   EXPECT_EQ(a.time.steps_per_contact, b.time.steps_per_contact);
   EXPECT_EQ(a.time.duration, b.time.duration);
   EXPECT_EQ(a.neighbor.skin, b.neighbor.skin);
+  EXPECT_EQ(a.neighbor.sort_every, b.neighbor.sort_every);
   EXPECT_EQ(a.bed.source, b.bed.source);
   EXPECT_EQ(a.bed.file, b.bed.file);
   EXPECT_EQ(a.bed.count, b.bed.count);
@@ -247,6 +249,7 @@ Config every_key_changed() {
   c.contact = {4321.123456789012, 3.3, 1000.0 / 7, 0.1 + 0.2, 0.45};
   c.time = {1e-3, 40, 12.5};
   c.neighbor.skin = 0.3;
+  c.neighbor.sort_every = 250;
   c.bed.source = BedSource::grains;
   c.bed.file = "/data/beds/bed \"7\".h5";
   c.bed.count = 17;
@@ -689,7 +692,7 @@ INSTANTIATE_TEST_SUITE_P(
                 {"unknown key 'time.steps'", "allowed in [time]: dt, steps_per_contact, duration"}},
         BadCase{"Neighbor",
                 "[neighbor]\nskim = 0.1\n",
-                {"unknown key 'neighbor.skim'", "allowed in [neighbor]: skin"}},
+                {"unknown key 'neighbor.skim'", "allowed in [neighbor]: skin, sort_every"}},
         BadCase{"Bed",
                 "[bed]\ngrains = 3\n",
                 {"unknown key 'bed.grains'", "allowed in [bed]: source, file, count", "grain,"}},

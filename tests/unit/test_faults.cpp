@@ -126,8 +126,15 @@ TEST(Faults, CountOrVolumeChange) {
   const Grains g0 = four_grains();
   const real v0 = total_volume(g0);
   EXPECT_NEAR(v0, M_PI / 6 * (1 + 1 + 0.729 + 1.331 + 1), 1e-12);
+  // The same grains in another order (a re-sort, neighbor.sort_every) are no change.
   Grains g = g0;
-  g.radius[2] *= 1 + 1e-15;
+  std::vector<std::uint32_t> order{4, 2, 0, 3, 1};
+  Grains::Scratch scratch;
+  g.reorder(order, scratch);
+  EXPECT_FALSE(find_count_change(g, g.size(), v0));
+  // A grain resized by one part in a million is (8 eps of the total is the round-off allowance).
+  g = g0;
+  g.radius[2] *= 1 + 1e-6;
   auto f = find_count_change(g, g.size(), v0);
   ASSERT_TRUE(f);
   EXPECT_EQ(f->kind, Fault::volume);
@@ -174,6 +181,7 @@ TEST(Faults, InjectedNaNStopsARunningSimulation) {
     checker.after_step(sim);
   }
   sim.grains().vx[3] = kNaN;
+  const std::uint64_t id = sim.grains().id[3];  // the simulation sorts grains: index 3 is not id 3
   std::string message;
   try {
     for (std::uint64_t k = 0; k < cfg.checks.interval; ++k) {
@@ -184,7 +192,7 @@ TEST(Faults, InjectedNaNStopsARunningSimulation) {
     message = e.what();
   }
   ASSERT_FALSE(message.empty()) << "no fault within checks.interval steps";
-  expect_contains(message, "grain id 3 ");
+  expect_contains(message, fmt::format("grain id {} ", id));
   expect_contains(message, "= nan");
   expect_contains(message, "step 30");
   expect_contains(message, fmt::format("t = {:.6g}", sim.time()));

@@ -103,12 +103,16 @@ namespace {
 // Median displacement of the grains between two states of the same grains [d]. The median, not
 // the maximum: a few small grains resting on the flat floor roll freely (the model has no rolling
 // resistance) and move by a few 1e-2 d whatever the history.
+// Grains are matched by id: a simulation re-sorts them (neighbor.sort_every).
 real median_displacement(const Grains& a, const Grains& b, real lx) {
+  std::vector<std::size_t> in_b(b.size());
+  for (std::size_t j = 0; j < b.size(); ++j) in_b[b.id[j]] = j;
   std::vector<real> d(a.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
-    real dx = std::fabs(a.x[i] - b.x[i]);
+    const std::size_t j = in_b[a.id[i]];
+    real dx = std::fabs(a.x[i] - b.x[j]);
     dx = std::min(dx, lx - dx);
-    d[i] = std::hypot(dx, a.z[i] - b.z[i]);
+    d[i] = std::hypot(dx, a.z[i] - b.z[j]);
   }
   std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
   return d[d.size() / 2];

@@ -2,11 +2,13 @@
 // like the original, serial and threaded; a run stopped by SIGINT (raised from a hook) and resumed,
 // or extended with a longer time.duration, writes the same run file and ends in the same state as
 // an uninterrupted run; a fault keeps the last checkpoint, from which the run resumes.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -138,8 +140,9 @@ std::unique_ptr<Simulation> load(const std::string& path, const Case& c) {
 
 // Runs to `total` steps with a save at `at`; the restored copy runs on to `total` as well.
 void check_restart(std::size_t cols, std::size_t rows, real lx, real speed, std::uint64_t at, std::uint64_t total,
-                   const std::string& name) {
-  const Case c = simulation_case(cols, rows, lx, speed);
+                   const std::string& name, std::uint64_t sort_every = 0) {
+  Case c = simulation_case(cols, rows, lx, speed);
+  if (sort_every > 0) c.params.sort_every = sort_every;
   auto sim = start(c, rows);
   sim->run_steps(at);
   const std::string path = fresh_dir(name) + "/checkpoint.h5";
@@ -151,18 +154,29 @@ void check_restart(std::size_t cols, std::size_t rows, real lx, real speed, std:
   EXPECT_EQ(first_difference(*sim, *restored), "");
   // The test can fail: one bit changed in one velocity shows after the same steps.
   auto perturbed = load(path, c);
-  perturbed->grains().vx[cols * rows - 1] = std::nextafter(perturbed->grains().vx[cols * rows - 1], 1e9);
+  // The highest grain (the top row, as the last index was before grains were re-sorted by cell).
+  Grains& pg = perturbed->grains();
+  const auto top = static_cast<std::size_t>(std::max_element(pg.z.begin(), pg.z.end()) - pg.z.begin());
+  pg.vx[top] = std::nextafter(pg.vx[top], 1e9);
   perturbed->run_steps(total - at);
   EXPECT_NE(first_difference(*sim, *perturbed), "");
   // Enough happened for the test to mean something: the neighbour list was rebuilt and the
   // wind solved several times after the checkpoint.
   EXPECT_GT(restored->neighbors().build_count(), 2u);
   EXPECT_GT(sim->wind()->solves(), (total - at) / c.cfg.wind.solve_every);
+  EXPECT_EQ(restored->sort_count(), sim->sort_count());
+  if (sort_every > 0) EXPECT_GE(sim->sort_count(), (total - at) / sort_every);  // sorts after the save too
 }
 
 TEST(Restart, SimulationContinuesBitForBit) {
   // 400 grains; the save falls between two wind solves (1537 is not a multiple of n_f = 10).
   check_restart(40, 10, 48, 0.5, 1537, 3000, "serial");
+}
+
+TEST(Restart, SimulationContinuesBitForBitAcrossReSorts) {
+  // Re-sorted (neighbor.sort_every) at the first neighbour build every 200 steps: several times
+  // before and after the save, which falls between two sorts.
+  check_restart(40, 10, 48, 0.5, 1537, 3000, "sorted", 200);
 }
 
 TEST(Restart, ThreadedSimulationContinuesBitForBit) {
@@ -326,8 +340,11 @@ TEST_F(RestartRun, FaultKeepsTheLastCheckpointAndTheRunResumesFromIt) {
   const std::string dir = fresh_dir("fault");
   RunHooks h;
   const std::uint64_t at = 4000;
-  h.after_step = [at](Simulation& sim) {
-    if (sim.step_count() == at) sim.grains().vx[7] = std::numeric_limits<real>::quiet_NaN();
+  std::uint64_t id = 0;  // the id of the grain at index 7 then (the run re-sorts grains)
+  h.after_step = [at, &id](Simulation& sim) {
+    if (sim.step_count() != at) return;
+    sim.grains().vx[7] = std::numeric_limits<real>::quiet_NaN();
+    id = sim.grains().id[7];
   };
   std::string message;
   try {
@@ -336,7 +353,7 @@ TEST_F(RestartRun, FaultKeepsTheLastCheckpointAndTheRunResumesFromIt) {
     message = e.what();
   }
   ASSERT_FALSE(message.empty());
-  EXPECT_NE(message.find("grain id 7 "), std::string::npos) << message;
+  EXPECT_NE(message.find(fmt::format("grain id {} ", id)), std::string::npos) << message;
   EXPECT_NE(message.find("= nan"), std::string::npos) << message;
   EXPECT_NE(message.find("is kept in " + dir + "/checkpoint.h5"), std::string::npos) << message;
   const CheckpointReader r(dir + "/checkpoint.h5");

@@ -133,6 +133,20 @@ void TransportDiagnostics::add_collisions(std::span<const real> heights) {
   }
 }
 
+void TransportDiagnostics::reorder(std::span<const std::uint32_t> order) {
+  const std::size_t n = x_prev_.size(), L = p_.levels;
+  if (order.size() != n) throw std::invalid_argument("TransportDiagnostics::reorder: the number of grains changed");
+  permute(x_prev_, order, scratch_);
+  permute(x_unwrapped_, order, scratch_);
+  permute(below_, order, scratch_u32_);
+  for (auto* v : {&x_up_, &apex_}) {
+    scratch_.resize(n * L);
+    for (std::size_t k = 0; k < n; ++k)
+      std::copy_n(v->begin() + static_cast<std::ptrdiff_t>(order[k] * L), L, scratch_.begin() + static_cast<std::ptrdiff_t>(k * L));
+    v->swap(scratch_);
+  }
+}
+
 DiagnosticsBlock TransportDiagnostics::take_block() {
   DiagnosticsBlock b;
   b.duration = duration_;

@@ -77,6 +77,8 @@ class TransportDiagnostics {
   // One sample of the grains as they are; dt: simulated time since the previous sample.
   // Returns the sample's q_s (MODEL.md: (1/(phi_b A)) sum V u_x).
   real sample(const Grains& g, real dt);
+  // The grains were re-ordered (Simulation::on_reorder): grain k is now grain order[k] of before.
+  void reorder(std::span<const std::uint32_t> order);
   // Contact-point heights of collisions that happened since the last call.
   void add_collisions(std::span<const real> heights);
   // The block accumulated since the last call (or the start), as rates; starts a new block.
@@ -104,6 +106,8 @@ class TransportDiagnostics {
   std::vector<real> x_prev_, x_unwrapped_;
   std::vector<std::uint32_t> below_;  // levels at or below the grain at the last sample
   std::vector<real> x_up_, apex_;     // per grain and level: take-off x (NaN: no hop), apex
+  std::vector<real> scratch_;         // for reorder
+  std::vector<std::uint32_t> scratch_u32_;
   // The block sums by name (checkpoint, reset), const or not with *this.
   template <class Self>
   static auto sums(Self& d) {

@@ -179,6 +179,8 @@ void fields(V& v, S& s) {
 template <class V, Is<NeighborConfig> S>
 void fields(V& v, S& s) {
   v.field("skin", s.skin, {positive, "d", "Verlet skin"});
+  v.field("sort_every", s.sort_every,
+          {non_negative, "steps", "re-sort the grains by cell this often (memory locality, threads); 0: never"});
 }
 
 template <class V, Is<ExplicitGrain> S>

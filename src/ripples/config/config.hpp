@@ -50,6 +50,8 @@ struct TimeConfig {
 
 struct NeighborConfig {
   real skin = 0.2;  // [d] Verlet skin
+  // Re-sort the grains by cell every this many steps (at the next neighbour build); 0: never.
+  std::uint64_t sort_every = 1000;
 };
 
 struct ExplicitGrain {

@@ -39,6 +39,13 @@ real Grains::mass(std::size_t i) const {
   return dia * dia * dia;
 }
 
+void Grains::reorder(std::span<const std::uint32_t> order, Scratch& scratch) {
+  for (auto* v : {&x, &z, &vx, &vz, &omega, &fx, &fz, &torque, &radius, &inv_mass, &inv_inertia})
+    permute(*v, order, scratch.r);
+  permute(fixed, order, scratch.u8);
+  permute(id, order, scratch.u64);
+}
+
 std::size_t Grains::count_free() const {
   std::size_t n = 0;
   for (auto f : fixed) n += (f == 0);

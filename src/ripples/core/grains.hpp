@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <cstddef>
+#include <span>
 #include <vector>
 
 #include "ripples/core/real.hpp"
@@ -40,6 +41,24 @@ struct Grains {
   real mass(std::size_t i) const;  // from the diameter, also for fixed grains
   real diameter(std::size_t i) const { return 2 * radius[i]; }
   std::size_t count_free() const;
+
+  // Re-orders every array: grain k of the result is grain order[k] of before (order is a
+  // permutation of 0..size()-1). The scratch buffers are swapped with the arrays, so a caller that
+  // keeps them re-orders without allocating after the first time.
+  struct Scratch {
+    std::vector<real> r;
+    std::vector<std::uint8_t> u8;
+    std::vector<std::uint64_t> u64;
+  };
+  void reorder(std::span<const std::uint32_t> order, Scratch& scratch);
 };
+
+// out[k] = v[order[k]] for every k, then v and out swapped (out keeps v's old buffer).
+template <class T>
+void permute(std::vector<T>& v, std::span<const std::uint32_t> order, std::vector<T>& out) {
+  out.resize(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
+  v.swap(out);
+}
 
 }  // namespace ripples

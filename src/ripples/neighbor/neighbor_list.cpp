@@ -44,6 +44,71 @@ std::int64_t NeighborList::find(std::int64_t key) const {
   return -1;
 }
 
+std::int64_t NeighborList::cell_column(real x) const {
+  const auto ix = static_cast<std::int64_t>(x * (1 / cell_x_));
+  return std::clamp<std::int64_t>(ix, 0, ncx_ - 1);
+}
+
+std::int64_t NeighborList::cell_row(real z) const { return static_cast<std::int64_t>(std::floor(z * (1 / cell_))); }
+
+void NeighborList::spatial_order(const Grains& g, std::vector<std::uint32_t>& order) {
+  const std::size_t n = g.size();
+  sort_key_.resize(n);
+  order.resize(n);
+  constexpr std::int64_t kRowOffset = std::int64_t{1} << 31;  // rows below the floor sort first
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t row = std::clamp<std::int64_t>(cell_row(g.z[i]) + kRowOffset, 0, 2 * kRowOffset - 1);
+    sort_key_[i] = (static_cast<std::uint64_t>(cell_column(g.x[i])) << 32) | static_cast<std::uint64_t>(row);
+    order[i] = static_cast<std::uint32_t>(i);
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return sort_key_[a] < sort_key_[b] || (sort_key_[a] == sort_key_[b] && a < b);
+  });
+}
+
+void NeighborList::renumber(std::span<const std::uint32_t> new_index, std::vector<real>& history) {
+  const std::size_t n = new_index.size();
+  if (start_.empty()) return;  // never built: no history to carry
+  if (start_.size() != n + 1 || history.size() != partner_.size())
+    throw std::logic_error("NeighborList::renumber: the list does not match the grains");
+  // Counting sort of the springing pairs by their new lower index, into the old_* buffers.
+  old_start_.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = start_[i]; k < start_[i + 1]; ++k)
+      if (history[k] != 0) ++old_start_[std::min(new_index[i], new_index[partner_[k]]) + 1];
+  for (std::size_t i = 0; i < n; ++i) old_start_[i + 1] += old_start_[i];
+  old_partner_.resize(old_start_[n]);
+  old_history_.resize(old_start_[n]);
+  fill_.assign(old_start_.begin(), old_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = start_[i]; k < start_[i + 1]; ++k) {
+      if (history[k] == 0) continue;
+      const std::uint32_t a = new_index[i], b = new_index[partner_[k]];
+      const std::uint32_t slot = fill_[std::min(a, b)]++;
+      old_partner_[slot] = std::max(a, b);
+      old_history_[slot] = history[k];
+    }
+  }
+  // Partners sorted within each grain (a handful each: insertion sort), as build() expects.
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = old_start_[i] + 1; k < old_start_[i + 1]; ++k) {
+      const std::uint32_t p = old_partner_[k];
+      const real h = old_history_[k];
+      std::uint32_t m = k;
+      for (; m > old_start_[i] && old_partner_[m - 1] > p; --m) {
+        old_partner_[m] = old_partner_[m - 1];
+        old_history_[m] = old_history_[m - 1];
+      }
+      old_partner_[m] = p;
+      old_history_[m] = h;
+    }
+  }
+  start_.swap(old_start_);
+  partner_.swap(old_partner_);
+  history.swap(old_history_);
+  x0_.clear();  // stale: the next needs_rebuild() says yes
+}
+
 void NeighborList::build(const Grains& g, std::vector<real>& history) {
   const std::size_t n = g.size();
   // 1. Hash the occupied cells (table at most half full).
@@ -54,12 +119,8 @@ void NeighborList::build(const Grains& g, std::vector<real>& history) {
   cell_count_.assign(cap, 0);
   cell_begin_.resize(cap);
   grain_slot_.resize(n);
-  const real inv_cx = 1 / cell_x_, inv_cz = 1 / cell_;
-  auto cell_ix = [&](real x) {
-    auto ix = static_cast<std::int64_t>(x * inv_cx);
-    return std::clamp<std::int64_t>(ix, 0, ncx_ - 1);
-  };
-  auto cell_iz = [&](real z) { return static_cast<std::int64_t>(std::floor(z * inv_cz)); };
+  auto cell_ix = [&](real x) { return cell_column(x); };
+  auto cell_iz = [&](real z) { return cell_row(z); };
   for (std::size_t i = 0; i < n; ++i) {
     const std::int64_t key = cell_iz(g.z[i]) * ncx_ + cell_ix(g.x[i]);
     const std::uint32_t s = find_or_insert(key);

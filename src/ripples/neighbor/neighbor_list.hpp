@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "ripples/core/grains.hpp"
@@ -24,9 +25,21 @@ class NeighborList {
   // Rebuilds the list from the current positions. history (one value per pair) is carried over:
   // a pair present before and after keeps its value, a new pair starts at 0.
   void build(const Grains& g, std::vector<real>& history);
+  // Cell column along x and cell row along z of a position (the grid of build()).
+  std::int64_t cell_column(real x) const;
+  std::int64_t cell_row(real z) const;
 
   // True when some grain has moved more than skin/2 since the last build (or never built).
   bool needs_rebuild(const Grains& g) const;
+
+  // Spatial sorting (issue 6). order becomes the grains sorted by cell, column by column along x
+  // and upwards within a column (ties by index): grains that touch end up close in memory, and
+  // a contiguous block of indices is a slab of the box. order[k] = the grain to put at k.
+  void spatial_order(const Grains& g, std::vector<std::uint32_t>& order);
+  // Renames the grains of the current list and its history after a re-ordering (new_index[i]:
+  // where grain i goes), keeping the pairs with a non-zero spring, so that the next build carries
+  // the contact history over as usual. The list must be rebuilt before it is used again.
+  void renumber(std::span<const std::uint32_t> new_index, std::vector<real>& history);
 
   // CSR access: the partners of grain i are partner[start[i] .. start[i+1]).
   const std::vector<std::uint32_t>& start() const { return start_; }
@@ -48,6 +61,7 @@ class NeighborList {
   std::vector<std::int64_t> keys_;
   std::vector<std::uint32_t> cell_count_, cell_begin_;
   std::vector<std::uint32_t> grain_slot_, order_, fill_;
+  std::vector<std::uint64_t> sort_key_;
   std::uint64_t mask_ = 0;
   // CSR half list, and the previous one for the history merge.
   std::vector<std::uint32_t> start_, partner_, old_start_, old_partner_;

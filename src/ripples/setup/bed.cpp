@@ -122,7 +122,10 @@ Bed pour_bed(const Config& cfg, const Progress& progress, SettleReport* report) 
     count += static_cast<std::uint64_t>(std::llround(extra));
   }
   add_lattice(g, cfg, count, bed_floor_top(cfg), rng);
-  const SimParams params = make_sim_params(cfg, g);
+  SimParams params = make_sim_params(cfg, g);
+  // Poured in the order of the lattice, unsorted, so that a seed pours the bed it poured before
+  // spatial sorting existed (the run re-sorts it at its first step).
+  params.sort_every = 0;
   Simulation sim(std::move(g), params);
   // Minimum settling time: the free fall of the top row, plus the same again to come to rest.
   const real top = sim.grains().z.empty() ? 0 : *std::max_element(sim.grains().z.begin(), sim.grains().z.end());

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstring>
 
 #include <fmt/format.h>
@@ -98,10 +99,16 @@ std::optional<Fault> find_overlap(const Grains& g, const NeighborList& nl, real 
                            worst, bound)};
 }
 
+// Neumaier's compensated sum: within ~2 eps of the exact sum of the rounded terms whatever their
+// order and number, so that re-sorting the grains (neighbor.sort_every) cannot look like a change.
 real total_volume(const Grains& g) {
-  real v = 0;
-  for (real r : g.radius) v += r * r * r;
-  return real(4 * M_PI / 3) * v;
+  real sum = 0, carry = 0;
+  for (real r : g.radius) {
+    const real term = r * r * r, t = sum + term;
+    carry += std::fabs(sum) >= std::fabs(term) ? (sum - t) + term : (term - t) + sum;
+    sum = t;
+  }
+  return real(4 * M_PI / 3) * (sum + carry);
 }
 
 std::optional<Fault> find_count_change(const Grains& g, std::size_t count0, real volume0) {
@@ -114,7 +121,13 @@ std::optional<Fault> find_count_change(const Grains& g, std::size_t count0, real
   if (n != count0)
     return Fault{Fault::count, 0, fmt::format("the number of grains changed from {} to {}", count0, n)};
   const real v = total_volume(g);
-  if (v != volume0)
+  // The grains may have been re-sorted since volume0 (neighbor.sort_every): the compensated sums of
+  // the same terms in two orders differ by a few eps of the total (bound 2 eps + n eps^2 each,
+  // times 4 pi/3). A lost or added grain changes it by at least ~0.3/n of it (the smallest grain,
+  // diameters within 1.5x), above 8 eps for any n below 10^14.
+  const real eps = std::numeric_limits<real>::epsilon();
+  const real rounding = (8 * eps + 2 * static_cast<real>(n) * eps * eps) * volume0;
+  if (!(std::fabs(v - volume0) <= rounding))
     return Fault{Fault::volume, 0,
                  fmt::format("the total grain volume changed from {:.17g} to {:.17g} d^3", volume0, v)};
   return std::nullopt;

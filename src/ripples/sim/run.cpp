@@ -183,10 +183,10 @@ class Driver {
 
   // A new run from the initial grains.
   void start(Bed bed) {
-    tracked_ = track_indices(cfg_, bed.grains);
     const SimParams params = make_sim_params(cfg_, bed.grains);
     bed_ = initial_bed_measure(cfg_, bed.grains);
     sim_ = std::make_unique<Simulation>(std::move(bed.grains), params, bed.springs);
+    tracked_ = track_indices(cfg_, sim_->grains());  // after the constructor's first sort
     if (cfg_.wind.enabled) {
       sim_->enable_wind(cfg_.wind, bed_.phi_b, bed_.surface);
       const WindParams& w = sim_->wind()->params();
@@ -197,6 +197,7 @@ class Driver {
     }
     out_ = std::make_unique<RunOutput>(res_.run_file, toml_, columns());
     make_analyzers();
+    follow_reorders();
     checker_.emplace(cfg_, *sim_);
     checker_->scan(*sim_);
   }
@@ -221,6 +222,7 @@ class Driver {
     make_analyzers();
     for (const StatePart& p : state_parts()) p.load(parts.group(p.name));
     sim_->restore_collisions(simulation);  // after the recorders' constructors, which may clear the log
+    follow_reorders();
     checker_.emplace(cfg_, *sim_);
     checker_->scan(*sim_);
     last_checkpoint_step_ = sim_->step_count();
@@ -300,6 +302,14 @@ class Driver {
       c.push_back("u_star");
     }
     return c;
+  }
+
+  // What keeps per-grain data by index follows the simulation's re-sorts (neighbor.sort_every).
+  void follow_reorders() {
+    sim_->on_reorder([this](std::span<const std::uint32_t> order) {
+      if (!tracked_.empty()) tracked_ = track_indices(cfg_, sim_->grains());
+      if (transport_out_) transport_out_->reorder(order);
+    });
   }
 
   void make_analyzers() {

@@ -32,6 +32,7 @@ SimParams make_sim_params(const Config& cfg, const Grains& g) {
   p.height = cfg.domain.height;
   p.dt = choose_time_step(cfg, g);
   p.skin = cfg.neighbor.skin;
+  p.sort_every = cfg.neighbor.sort_every;
   p.contact = {cfg.contact.kn, cfg.contact.gamma_n, cfg.contact.kt, cfg.contact.gamma_t,
                cfg.contact.mu};
   return p;
@@ -48,10 +49,24 @@ Simulation::Simulation(Grains grains, const SimParams& params, const ContactSpri
   compute_forces(0);
 }
 
-void Simulation::rebuild_neighbors() {
+void Simulation::rebuild_neighbors(bool sort) {
+  if (sort || (p_.sort_every > 0 && (sorts_ == 0 || steps_ - last_sort_step_ >= p_.sort_every))) reorder_grains();
   nl_.build(g_, history_);
   ref_x_.assign(g_.x.begin(), g_.x.end());  // within capacity after the first build: no allocation
   ref_z_.assign(g_.z.begin(), g_.z.end());
+}
+
+void Simulation::reorder_grains() {
+  const std::size_t n = g_.size();
+  nl_.spatial_order(g_, order_);
+  new_index_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) new_index_[order_[k]] = static_cast<std::uint32_t>(k);
+  nl_.renumber(new_index_, history_);
+  g_.reorder(order_, scratch_);
+  permute(wall_history_, order_, scratch_.r);
+  ++sorts_;
+  last_sort_step_ = steps_;
+  for (const auto& f : reorder_listeners_) f(order_);
 }
 
 namespace {
@@ -82,6 +97,8 @@ void Simulation::save_state(StateOut& s) const {
   s.put("contacts", static_cast<std::uint64_t>(stats_.contacts));
   s.put("max_overlap", stats_.max_overlap);
   s.put("collision_speed", workspace_.collision_speed);
+  s.put("sorts", sorts_);
+  s.put("last_sort_step", last_sort_step_);
   StateOut grains = s.group("grains");
   grain_arrays(g_, [&](const char* name, const auto& v) {
     using T = typename std::decay_t<decltype(v)>::value_type;
@@ -114,6 +131,8 @@ Simulation::Simulation(const StateIn& s, const SimParams& params, const WindConf
   stats_.contacts = static_cast<std::size_t>(s.get_uint("contacts"));
   stats_.max_overlap = s.get_real("max_overlap");
   workspace_.collision_speed = s.get_real("collision_speed");
+  sorts_ = s.get_uint("sorts");
+  last_sort_step_ = s.get_uint("last_sort_step");
 
   // The neighbour list as it was: built from the positions of its last build, it is the same
   // list (the build is a function of the positions, radii and fixed flags), and it will be

@@ -1,13 +1,16 @@
 // The state of a running simulation and its time step.
 //
 // One step (velocity Verlet):
-//   kick(dt/2) -> drift(dt) -> [rebuild neighbour list if a grain moved > skin/2]
+//   kick(dt/2) -> drift(dt) -> [rebuild neighbour list if a grain moved > skin/2; before it,
+//   every params.sort_every steps, re-sort the grains by cell, carrying the contact history]
 //   -> reset_forces (gravity) -> pair contacts -> floor contacts -> [fluid forces] -> kick(dt/2)
 //   -> [wind: every n_f steps, average tau_p and Z(x), solve the fluid column]
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "ripples/config/config.hpp"
@@ -28,6 +31,9 @@ struct SimParams {
   real gravity = 1;
   real dt = 1e-3;
   real skin = 0.2;
+  // Re-sort the grains by cell (NeighborList::spatial_order) at the first neighbour build and then
+  // at the first build at least this many steps after the last sort; 0: never (the order given).
+  std::uint64_t sort_every = 0;
   ContactParams contact;
 };
 
@@ -87,6 +93,14 @@ class Simulation {
   const std::vector<std::vector<real>>& collisions() const { return workspace_.collisions; }
   void clear_collisions() { workspace_.clear_collisions(); }
 
+  // Spatial sorting: the grains' indices change (their ids do not). Whoever keeps per-grain data
+  // by index registers here; f(order) is called after each re-sort, grain k now being grain
+  // order[k] of before. sort_count() counts the re-sorts since the start of the run.
+  void on_reorder(std::function<void(std::span<const std::uint32_t>)> f) { reorder_listeners_.push_back(std::move(f)); }
+  std::uint64_t sort_count() const { return sorts_; }
+  // Re-sorts now and rebuilds the neighbour list (the step does it by itself when a sort is due).
+  void sort_grains() { rebuild_neighbors(true); }
+
   // The current contact history, by grain id (non-zero springs only).
   ContactSprings springs() const;
 
@@ -95,7 +109,9 @@ class Simulation {
 
  private:
   void compute_forces(real spring_dt);
-  void rebuild_neighbors();  // the list, and its reference positions for save_state
+  // The list, and its reference positions for save_state; re-sorts first if sort or if due.
+  void rebuild_neighbors(bool sort = false);
+  void reorder_grains();  // the sort itself: grains, history, wall springs, listeners
   real kinetic_energy_of(std::size_t i) const;  // free grain i, translation and rotation
   void import_springs(const ContactSprings& springs);
 
@@ -110,6 +126,11 @@ class Simulation {
   ContactStats stats_;
   real time_ = 0;
   std::uint64_t steps_ = 0;
+  // Spatial sorting: count, step of the last one, and reused buffers.
+  std::uint64_t sorts_ = 0, last_sort_step_ = 0;
+  std::vector<std::uint32_t> order_, new_index_;
+  Grains::Scratch scratch_;
+  std::vector<std::function<void(std::span<const std::uint32_t>)>> reorder_listeners_;
 };
 
 }  // namespace ripples

@@ -49,6 +49,8 @@ class TransportRecorder {
                     std::uint64_t expected_samples = 0);
   // After every step: samples every diagnostics.every steps, closes blocks.
   void after_step(Simulation& sim);
+  // The simulation re-sorted its grains (Simulation::on_reorder).
+  void reorder(std::span<const std::uint32_t> order) { diag_.reorder(order); }
   // Closes the last (partial) block if it is at least half a block long, computes and writes the
   // summary (run file and summary.toml in dir); returns it.
   TransportSummary finish(const std::string& dir);
