@@ -67,12 +67,11 @@ fuzz-build: deps
 	  -DRIPPLES_SANITIZE=address,undefined -DRIPPLES_FUZZ=ON
 	cmake --build build-fuzz -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
 
-# The short fuzz runs of the test suite (RIPPLES_FUZZ_SECONDS each, fuzz/CMakeLists.txt).
-# fuzz.bed is left out: HDF5 1.10.8 itself crashes on corrupt variable-length strings within
-# seconds of fuzzing (known defect, docs/reliability.md); run it with `make fuzz FUZZ_TARGETS=bed`.
-FUZZ_EXCLUDE ?= ^fuzz\.bed$$
+# The short fuzz runs of the test suite (RIPPLES_FUZZ_SECONDS each, fuzz/CMakeLists.txt): every
+# target (config, bed, checkpoint). FUZZ_EXCLUDE (a ctest regex, empty by default) leaves some out.
+FUZZ_EXCLUDE ?=
 test-fuzz: fuzz-build
-	cd build-fuzz && ctest --output-on-failure --timeout 900 -L fuzz -E '$(FUZZ_EXCLUDE)'
+	cd build-fuzz && ctest --output-on-failure --timeout 900 -L fuzz $(if $(FUZZ_EXCLUDE),-E '$(FUZZ_EXCLUDE)')
 
 # Longer fuzzing: make fuzz [FUZZ_TARGETS=bed] [FUZZ_SECONDS=3600]; findings in build-fuzz/fuzz-work/.
 fuzz: fuzz-build

@@ -7,7 +7,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
-  libtomlplusplus-dev libcli11-dev libfmt-dev libhdf5-dev hdf5-tools libfftw3-dev
+  libtomlplusplus-dev libcli11-dev libfmt-dev libhdf5-dev hdf5-tools libssl-dev libfftw3-dev
   libopenmpi-dev openmpi-bin libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
   clang-14 libclang-rt-14-dev libomp-14-dev llvm-14

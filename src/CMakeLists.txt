@@ -23,7 +23,9 @@ endfunction()
 
 ripples_component(ripples_core DIRS core)
 ripples_component(ripples_config DIRS config DEPS ripples_core PkgConfig::TOMLPP fmt::fmt)
-ripples_component(ripples_io DIRS io DEPS ripples_core hdf5::hdf5 fmt::fmt)
+# SHA-256 of the sealed beds and checkpoints (io/sealed_file.cpp); libhdf5-dev depends on libssl-dev.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+ripples_component(ripples_io DIRS io DEPS ripples_core hdf5::hdf5 fmt::fmt OpenSSL::Crypto)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)  # bed-profile analysis (analysis/bed_analysis)
 set(ENGINE_DEPS ripples_core ripples_config ripples_io fmt::fmt PkgConfig::FFTW3)
 if(RIPPLES_OPENMP)

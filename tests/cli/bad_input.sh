@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Bad input beyond bad configs (issue 7 item 3): config files that are missing, unreadable or not
-# TOML; output that cannot be written (read-only folders, a full disk, /dev/full); bed files that
-# are missing, corrupt or truncated. Each must stop with a non-zero exit code (2: the config or
+# TOML; output that cannot be written (read-only folders, a full disk, /dev/full); bed files and
+# checkpoints that are missing, corrupt, truncated or unsealed. Each must stop with a non-zero exit code (2: the config or
 # the command line, 3: the run) and a message naming what is wrong, never a crash (134, 139) or
 # a hang. Cases that need root (mount, mknod) or a non-root user (chmod) say why they are skipped.
 set -u
@@ -58,7 +58,7 @@ if [ "${as_user[0]:-}" = none ]; then
 else
   check unreadable_file 2 "unreadable.toml: cannot read: Permission denied" "${as_user[@]}" "$ripples" run unreadable.toml
 fi
-head -c 600 "$fuzz/bed/rough.h5" > binary.toml  # an HDF5 file's first bytes
+head -c 600 "$fuzz/bed/rough.h5" > binary.toml  # a bed file's first bytes: its ripples header, then HDF5
 check binary_not_toml 2 "binary.toml: TOML syntax error at line 1, column 1" "$ripples" run binary.toml
 printf 'This is a note, not a configuration.\n' > prose.toml
 check prose_not_toml 2 "prose.toml: TOML syntax error at line 1" "$ripples" run prose.toml
@@ -117,6 +117,14 @@ fi
 check bed_into_missing_dir 3 "nodir/bed.h5" "$ripples" bed "$data/cli/falling_grain.toml" -o nodir/bed.h5
 
 # ---- Bed files (bed.source = "file"): refused with exit 3 and a message naming the file.
+# Beds and checkpoints carry an integrity header (magic, length, SHA-256) in their HDF5 user block,
+# checked before HDF5 parses a byte (src/ripples/io/sealed_file.hpp, docs/reliability.md); a file
+# edited with h5py is sealed again with fuzz/seal.py so that the checks behind the header run.
+seal() { /usr/bin/python3 "$data/../../fuzz/seal.py" "$@"; }
+flip_byte() {  # file, offset: xor 0xff into that byte, in place
+  /usr/bin/python3 -c 'import sys; p, at = sys.argv[1], int(sys.argv[2]); b = bytearray(open(p, "rb").read()); b[at] ^= 0xff; open(p, "wb").write(b)' "$1" "$2"
+}
+size_of() { stat -c %s "$1"; }
 bed_case() {  # name, bed file, regex
   # shellcheck disable=SC2059
   printf "$quick" "$2" 0.01 "out_$1" > "bed_$1.toml"
@@ -125,11 +133,24 @@ bed_case() {  # name, bed file, regex
 }
 bed_case missing "$work/missing.h5" "missing.h5': no such file"
 : > empty.h5
-bed_case empty "$work/empty.h5" "empty.h5': not an HDF5 file"
-bed_case text "$data/cli/small_bed.toml" "small_bed.toml': not an HDF5 file"
-bed_case truncated_half "$fuzz/bed/rough_truncated_half.h5" "rough_truncated_half.h5': cannot open HDF5 file: truncated file"
-bed_case truncated_2k "$fuzz/bed/rough_truncated_2k.h5" "rough_truncated_2k.h5': cannot open HDF5 file: truncated file"
-bed_case superblock_only "$fuzz/bed/rough_superblock_only.h5" "rough_superblock_only.h5': cannot open HDF5 file: truncated file"
+bed_case empty "$work/empty.h5" "empty.h5': is empty \(0 bytes\), not a ripples bed file"
+bed_case text "$data/cli/small_bed.toml" "small_bed.toml': was not written by ripples \(no ripples header\).*not an HDF5 file"
+bed_case truncated_half "$fuzz/bed/rough_truncated_half.h5" "rough_truncated_half.h5': is truncated: 6960 of 13920 bytes"
+bed_case truncated_2k "$fuzz/bed/rough_truncated_2k.h5" "rough_truncated_2k.h5': is truncated: 2048 of 13920 bytes"
+bed_case superblock_only "$fuzz/bed/rough_superblock_only.h5" "rough_superblock_only.h5': is truncated: 608 of 13920 bytes"
+rough_size=$(size_of "$fuzz/bed/rough.h5")
+cp "$fuzz/bed/rough.h5" flipped_middle.h5 && flip_byte flipped_middle.h5 $((rough_size / 2))
+bed_case flipped_byte_middle "$work/flipped_middle.h5" "flipped_middle.h5': is corrupt: checksum mismatch"
+cp "$fuzz/bed/rough.h5" flipped_superblock.h5 && flip_byte flipped_superblock.h5 520  # HDF5's superblock version
+bed_case flipped_byte_superblock "$work/flipped_superblock.h5" "flipped_superblock.h5': is corrupt: checksum mismatch"
+cp "$fuzz/bed/rough.h5" flipped_header.h5 && flip_byte flipped_header.h5 40  # in the stored SHA-256
+bed_case flipped_byte_header "$work/flipped_header.h5" "flipped_header.h5': is corrupt: checksum mismatch"
+cp "$fuzz/bed/rough.h5" flipped_magic.h5 && flip_byte flipped_magic.h5 3
+bed_case flipped_byte_magic "$work/flipped_magic.h5" "flipped_magic.h5': was not written by ripples \(no ripples header\)"
+head -c $((rough_size - 1)) "$fuzz/bed/rough.h5" > truncated_1.h5
+bed_case truncated_one_byte "$work/truncated_1.h5" "truncated_1.h5': is truncated: $((rough_size - 1)) of $rough_size bytes"
+{ cat "$fuzz/bed/rough.h5"; printf 'x'; } > appended.h5  # the header's length is now wrong
+bed_case wrong_length "$work/appended.h5" "appended.h5': is corrupt: $((rough_size + 1)) bytes, but its ripples header says $rough_size"
 if /usr/bin/python3 -c "import h5py" 2>/dev/null; then
   /usr/bin/python3 - "$fuzz/bed/rough.h5" <<'PY'
 import shutil, sys, h5py
@@ -144,21 +165,56 @@ with h5py.File("version.h5", "r+") as f:
 with h5py.File("other.h5", "w") as f:
     f["x"] = [1.0, 2.0]
 PY
+  cp nan.h5 nan_unsealed.h5
+  seal nan.h5 version.h5
   bed_case nan "$work/nan.h5" "nan.h5': /grains/x\[3\] is not finite"
+  bed_case edited_not_sealed "$work/nan_unsealed.h5" "nan_unsealed.h5': is corrupt: checksum mismatch"
   bed_case format_version "$work/version.h5" "version.h5': format_version 2 is not supported"
-  bed_case not_a_bed "$work/other.h5" "other.h5': missing attribute format"
+  bed_case not_a_bed "$work/other.h5" "other.h5': was not written by ripples \(no ripples header\): an HDF5 file.*ripples bed CONFIG -o FILE"
 else
   skip bed_nan "python3-h5py is not installed"
 fi
-# Found by fuzz/fuzz_bed (docs/reliability.md): a dataset that claims 2^53 grains.
-bed_case huge_dataset "$fuzz/crashes/bed/ours_huge_dims_bad_alloc.h5" "ours_huge_dims_bad_alloc.h5'.*/grains/"
-# Found by fuzz/fuzz_bed: corrupt global heaps on which HDF5 1.10.8 itself crashes or loops.
-# Two corrupt beds crash (SIGSEGV) and hang HDF5 1.10.8 itself, in H5HG_read on a corrupt
-# variable-length string attribute (h5dump and h5py crash on them too): ripples cannot refuse them
-# until it checks a whole-file checksum before HDF5 parses the file (docs/reliability.md, issue 7
-# open). Known defects, shown as skipped, not as passes; the inputs stay in tests/data/fuzz/crashes.
-skip bed_hdf5_crash "KNOWN DEFECT: HDF5 1.10.8 segfaults on $fuzz/crashes/bed/hdf5_vlen_string_segv.h5"
-skip bed_hdf5_hang "KNOWN DEFECT: HDF5 1.10.8 loops forever on $fuzz/crashes/bed/hdf5_vlen_string_hang.h5"
+# Found by fuzz/fuzz_bed (docs/reliability.md): a dataset that claims 2^53 grains, refused by the
+# reader behind a valid header (the crasher sealed again); the crasher itself has no header.
+bed_case huge_dataset "$fuzz/bed/huge_dims_bad_alloc_sealed.h5" "huge_dims_bad_alloc_sealed.h5'.*/grains/id claims"
+bed_case huge_dataset_unsealed "$fuzz/crashes/bed/ours_huge_dims_bad_alloc.h5" "ours_huge_dims_bad_alloc.h5': was not written by ripples \(no ripples header\)"
+# Found by fuzz/fuzz_bed: corrupt global heaps on which HDF5 1.10.8 itself crashes (SIGSEGV), loops
+# forever or overlaps a memcpy (h5dump and h5py crash on them too). They have no ripples header,
+# and any byte changed in a sealed file breaks its checksum: HDF5 never sees them.
+bed_case hdf5_crash "$fuzz/crashes/bed/hdf5_vlen_string_segv.h5" "hdf5_vlen_string_segv.h5': was not written by ripples \(no ripples header\)"
+bed_case hdf5_hang "$fuzz/crashes/bed/hdf5_vlen_string_hang.h5" "hdf5_vlen_string_hang.h5': was not written by ripples \(no ripples header\)"
+bed_case hdf5_memcpy_overlap "$fuzz/crashes/bed/hdf5_vlen_string_memcpy_overlap.h5" "hdf5_vlen_string_memcpy_overlap.h5': was not written by ripples \(no ripples header\)"
+
+# ---- Checkpoints (`ripples resume`): refused with exit 3 before run.h5 is touched.
+# shellcheck disable=SC2059
+printf "$quick" "$fuzz/bed/rough.h5" 0.02 ckpt_run > ckpt.toml
+printf 'checkpoint_interval = 0.01\n' >> ckpt.toml
+if check checkpoint_written 0 "done: " "$ripples" run ckpt.toml && [ -f ckpt_run/checkpoint.h5 ]; then
+  ckpt_size=$(size_of ckpt_run/checkpoint.h5)
+  resume_case() {  # name, regex, command that makes DIR/checkpoint.h5 from the good one (in $1's copy)
+    local name=$1 expect=$2; shift 2
+    rm -rf "ckpt_$name" && cp -r ckpt_run "ckpt_$name"
+    (cd "ckpt_$name" && "$@") || { fail_case "checkpoint_$name" "cannot make the input"; return; }
+    local before; before=$(md5sum < "ckpt_$name/run.h5")
+    check "checkpoint_$name" 3 "$expect" "$ripples" resume "ckpt_$name" --duration 0.03
+    if [ "$(md5sum < "ckpt_$name/run.h5")" != "$before" ]; then fail_case "checkpoint_$name" "run.h5 was changed"; fi
+  }
+  resume_case flipped_byte_middle "ckpt_flipped_byte_middle/checkpoint.h5': is corrupt: checksum mismatch" \
+    flip_byte checkpoint.h5 $((ckpt_size / 2))
+  resume_case flipped_byte_superblock "checkpoint.h5': is corrupt: checksum mismatch" flip_byte checkpoint.h5 530
+  resume_case truncated "checkpoint.h5': is truncated: $((ckpt_size / 2)) of $ckpt_size bytes" \
+    truncate -s $((ckpt_size / 2)) checkpoint.h5
+  resume_case wrong_length "checkpoint.h5': is corrupt: $((ckpt_size + 7)) bytes, but its ripples header says $ckpt_size" \
+    truncate -s $((ckpt_size + 7)) checkpoint.h5
+  resume_case empty "checkpoint.h5': is empty \(0 bytes\), not a ripples checkpoint" truncate -s 0 checkpoint.h5
+  resume_case unsealed "checkpoint.h5': was not written by ripples \(no ripples header\): an HDF5 file.*start the run again" \
+    /usr/bin/python3 -c 'b = bytearray(open("checkpoint.h5", "rb").read()); b[:512] = bytes(512); open("checkpoint.h5", "wb").write(b)'
+  resume_case a_bed "checkpoint.h5': not a ripples checkpoint" cp "$fuzz/bed/rough.h5" checkpoint.h5
+  # The reference: the good checkpoint resumes.
+  check checkpoint_resumes 0 "done: " "$ripples" resume ckpt_run --duration 0.03
+else
+  fail_case checkpoint_cases "the run that writes the checkpoint failed"
+fi
 
 echo "$((n - fail)) passed, $fail failed, $skipped skipped"
 [ "$fail" -eq 0 ]

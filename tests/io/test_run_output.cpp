@@ -1,5 +1,6 @@
 // RunOutput, save_bed and load_bed. Files are read back with the raw HDF5 C API, independently of
 // the library's own helpers.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <unistd.h>
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "ripples/io/run_output.hpp"
+#include "ripples/io/sealed_file.hpp"
 #include "ripples/version.hpp"
 
 namespace ripples {
@@ -428,11 +430,26 @@ TEST_F(IoTest, BedRoundTripIsBitExact) {
   EXPECT_EQ(load_bed(path, nullptr).size(), 0u);
 }
 
-// Opens a saved bed read-write and applies `edit` to it.
+// Seals an edited file again: its header zeroed, then written as save_bed does.
+void reseal(const std::string& path) {
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    const std::string zeros(kSealBlockSize, '\0');
+    f.write(zeros.data(), static_cast<std::streamsize>(zeros.size()));
+    ASSERT_TRUE(f.good());
+  }
+  seal_file(path);
+}
+
+// Opens a saved bed read-write and applies `edit` to it, then seals it again (otherwise load_bed
+// refuses it for its checksum before it reads the edited contents).
 void edit_bed(const std::string& path, const std::function<void(hid_t)>& edit) {
-  Handle f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
-  ASSERT_GE(f.id, 0);
-  edit(f);
+  {
+    Handle f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    ASSERT_GE(f.id, 0);
+    edit(f);
+  }
+  reseal(path);
 }
 
 template <class T = double>
@@ -527,7 +544,7 @@ TEST_F(IoTest, LoadBedRefusesBadFiles) {
   {  // An HDF5 file that is not a bed.
     RunOutput out(file("run.h5"), "", {"time"});
   }
-  expect_refused(file("run.h5"), "missing attribute format");
+  expect_refused(file("run.h5"), "was not written by ripples (no ripples header)");
 }
 
 TEST_F(IoTest, LoadBedReadsAnyStringType) {
@@ -558,7 +575,7 @@ TEST_F(IoTest, LoadBedRefusesTruncatedFiles) {
     SCOPED_TRACE(keep);
     save_bed(path, g, {1000, 100, "rough"});
     fs::resize_file(path, keep);
-    expect_refused(path, "");
+    expect_refused(path, fmt::format("is truncated: {} of {} bytes", keep, size));
   }
 }
 

@@ -10,12 +10,14 @@
 #include "ripples/io/atomic_file.hpp"
 #include "ripples/io/h5.hpp"
 #include "ripples/io/run_output.hpp"
+#include "ripples/io/sealed_file.hpp"
 
 namespace ripples {
 namespace {
 
 constexpr const char* kFormat = "ripples-bed";
 constexpr std::uint64_t kFormatVersion = 1;
+constexpr SealedKind kBedKind{"bed file", "write it again with `ripples bed CONFIG -o FILE`"};
 
 bool valid_floor(const std::string& floor) {
   return floor == "rough" || floor == "flat";
@@ -32,7 +34,7 @@ void save_bed(const std::string& path, const Grains& g, const BedFileInfo& info,
   for (std::size_t i = 0; i < g.size(); ++i) diameter[i] = g.diameter(i);
 
   AtomicFile out(path);
-  h5::File f = h5::File::create(out.temp_path());
+  h5::File f = h5::File::create(out.temp_path(), kSealBlockSize);
   h5::write_attr(f, f, "format", std::string(kFormat));
   h5::write_attr(f, f, "format_version", kFormatVersion);
   h5::write_attr(f, f, "lx", static_cast<double>(info.lx));
@@ -54,6 +56,7 @@ void save_bed(const std::string& path, const Grains& g, const BedFileInfo& info,
   h5::write_vector<std::uint64_t>(f, "/contacts/wall_id", springs.wall_id);
   h5::write_vector<real>(f, "/contacts/wall_spring", springs.wall_spring);
   f.close();
+  seal_file(out.temp_path());  // and fsync
   out.commit();
 }
 
@@ -89,7 +92,8 @@ ContactSprings read_springs(const h5::File& f, const std::vector<std::uint64_t>&
 }  // namespace
 
 Grains load_bed(const std::string& path, BedFileInfo* info, ContactSprings* springs) {
-  const h5::File f = h5::File::open_read(path);
+  // Checked whole before HDF5 sees a byte of it: HDF5 crashes on some corrupt files.
+  const h5::File f = h5::File::open_image(path, read_sealed_file(path, kBedKind));
   const std::string format = h5::read_string_attr(f, "format");
   if (format != kFormat) f.fail(fmt::format("format '{}' is not '{}'", format, kFormat));
   const std::int64_t version = h5::read_int_attr(f, "format_version");

@@ -12,6 +12,7 @@
 #include "ripples/io/atomic_file.hpp"
 #include "ripples/io/h5.hpp"
 #include "ripples/io/run_output.hpp"
+#include "ripples/io/sealed_file.hpp"
 #include "ripples/version.hpp"
 
 namespace ripples {
@@ -19,6 +20,8 @@ namespace {
 
 constexpr const char* kFormat = "ripples-checkpoint";
 constexpr std::uint64_t kFormatVersion = 1;
+constexpr SealedKind kCheckpointKind{"checkpoint",
+                                     "it cannot be resumed by this ripples: start the run again with `ripples run`"};
 
 std::string join(const std::string& path, std::string_view key) {
   std::string out = path;
@@ -175,7 +178,7 @@ StateIn StateIn::group(std::string_view name) const {
 // ---- CheckpointWriter
 
 struct CheckpointWriter::Impl {
-  explicit Impl(std::string target) : atomic(std::move(target)), file(h5::File::create(atomic.temp_path())) {}
+  explicit Impl(std::string target) : atomic(std::move(target)), file(h5::File::create(atomic.temp_path(), kSealBlockSize)) {}
   AtomicFile atomic;
   h5::File file;
   std::string target;
@@ -197,7 +200,7 @@ StateOut CheckpointWriter::root() { return StateOut(&impl_->file, "/"); }
 
 void CheckpointWriter::commit() {
   impl_->file.close();
-  fsync_path(impl_->atomic.temp_path());
+  seal_file(impl_->atomic.temp_path());  // the integrity header, then fsync
   impl_->atomic.commit();
   const std::filesystem::path parent = std::filesystem::path(impl_->target).parent_path();
   fsync_path(parent.empty() ? "." : parent.string());
@@ -206,7 +209,8 @@ void CheckpointWriter::commit() {
 // ---- CheckpointReader
 
 CheckpointReader::CheckpointReader(const std::string& path)
-    : file_(std::make_unique<h5::File>(h5::File::open_read(path))) {
+    // Checked whole before HDF5 sees a byte of it: HDF5 crashes on some corrupt files.
+    : file_(std::make_unique<h5::File>(h5::File::open_image(path, read_sealed_file(path, kCheckpointKind)))) {
   const h5::File& f = *file_;
   if (!h5::attr_exists(f, f, "format") || h5::read_string_attr(f, "format") != kFormat)
     f.fail(fmt::format("not a ripples checkpoint (no attribute format = \"{}\")", kFormat));

@@ -84,8 +84,9 @@ class StateIn {
   std::string path_;
 };
 
-// Writes <path>.tmp; commit() closes it, fsyncs it, renames it over <path> and fsyncs the folder,
-// so that <path> is always either the previous complete checkpoint or the new complete one.
+// Writes <path>.tmp; commit() closes it, seals it (its length and SHA-256 in the HDF5 user block:
+// sealed_file.hpp), fsyncs it, renames it over <path> and fsyncs the folder, so that <path> is
+// always either the previous complete checkpoint or the new complete one.
 // Destroyed without commit(), the temporary file is removed and <path> is left as it was.
 class CheckpointWriter {
  public:
@@ -101,7 +102,8 @@ class CheckpointWriter {
   std::unique_ptr<Impl> impl_;
 };
 
-// Opens a checkpoint; refuses a file that is not a ripples checkpoint of a known format version.
+// Opens a checkpoint; refuses a file that is not a ripples checkpoint of a known format version,
+// and, before HDF5 reads any of it, one that is truncated, corrupt or unsealed (IoError).
 class CheckpointReader {
  public:
   explicit CheckpointReader(const std::string& path);

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -87,10 +88,29 @@ OpenAttr open_attr(const File& f, hid_t obj, const char* name, H5T_class_t a, H5
 
 }  // namespace
 
-File File::create(const std::string& path) {
+File File::create(const std::string& path, hsize_t userblock) {
   silence_hdf5();
-  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  Id fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+  if (fcpl < 0 || (userblock > 0 && H5Pset_userblock(fcpl, userblock) < 0))
+    h5::fail(path, "cannot create HDF5 file");
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
   if (id < 0) h5::fail(path, "cannot create HDF5 file");
+  return File(id, path);
+}
+
+File File::open_image(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  silence_hdf5();
+  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  // The core driver, no backing store: HDF5 reads the image and never touches the disk.
+  if (fapl < 0 || H5Pset_fapl_core(fapl, 1 << 16, false) < 0 ||
+      H5Pset_file_image(fapl, const_cast<std::uint8_t*>(bytes.data()), bytes.size()) < 0)
+    h5::fail(path, "cannot open HDF5 file");
+  // The core driver refuses an image whose name exists on disk; this one cannot (path is a
+  // regular file, not a folder), and the counter keeps two open images apart.
+  static std::atomic<std::uint64_t> counter{0};
+  const std::string name = fmt::format("{}/ripples-image-{}", path, ++counter);
+  const hid_t id = H5Fopen(name.c_str(), H5F_ACC_RDONLY, fapl);
+  if (id < 0) h5::fail(path, "cannot open HDF5 file");
   return File(id, path);
 }
 

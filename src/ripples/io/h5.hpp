@@ -51,8 +51,13 @@ class Id {
 // An open file and its name, for the messages.
 class File {
  public:
-  static File create(const std::string& path);     // truncates
+  // Truncates. With userblock > 0 (a power of two, at least 512), HDF5 leaves that many bytes at
+  // the start of the file for the caller (sealed_file.hpp).
+  static File create(const std::string& path, hsize_t userblock = 0);
   static File open_read(const std::string& path);  // read-only; refuses a missing or non-HDF5 file
+  // Read-only, from the bytes of a file already read (and checked) in memory; path is for the
+  // messages only and is not opened again.
+  static File open_image(const std::string& path, const std::vector<std::uint8_t>& bytes);
   static File open_write(const std::string& path);  // read-write; refuses a missing or non-HDF5 file
   const std::string& path() const { return path_; }
   operator hid_t() const { return id_; }  // NOLINT(google-explicit-constructor)

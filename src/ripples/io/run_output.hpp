@@ -15,6 +15,8 @@
 // /grains/id uint64 (N); attrs on /: format = "ripples-bed", format_version = 1, lx, height,
 // floor ("rough" | "flat"). Optional, the contact history: /contacts/{id_a, id_b} uint64 (M),
 // /contacts/spring float64 (M), /contacts/wall_id uint64 (W), /contacts/wall_spring float64 (W).
+// A bed file is sealed: its 512-byte HDF5 user block holds its length and SHA-256, checked by
+// load_bed before HDF5 reads it (sealed_file.hpp); h5py and h5dump skip the block.
 #pragma once
 
 #include <cstdint>
@@ -99,7 +101,8 @@ struct BedFileInfo {
 
 void save_bed(const std::string& path, const Grains& g, const BedFileInfo& info,
               const ContactSprings& springs = {});
-// Throws IoError naming the file and what is wrong. A file without /contacts gives no springs.
+// Throws IoError naming the file and what is wrong (truncated, corrupt, unsealed, not a bed, bad
+// values). A file without /contacts gives no springs.
 Grains load_bed(const std::string& path, BedFileInfo* info, ContactSprings* springs = nullptr);
 
 }  // namespace ripples
