@@ -13,58 +13,84 @@ namespace ripples {
 
 namespace {
 
-// Contacts of grains [begin, end) with their partners; loads of i go to (fxo, fzo, tqo) through
-// the j side as well. Returns this block's stats.
-ContactStats pair_block(std::size_t begin, std::size_t end, const Grains& g, const NeighborList& nl,
-                        real* __restrict hist, const ContactParams& p, real lx, real dt,
-                        real* __restrict fx, real* __restrict fz, real* __restrict tq,
-                        std::vector<real>* collisions, real collision_speed) {
+struct Arrays {
+  const std::uint32_t* __restrict start;
+  const std::uint32_t* __restrict partner;
+  const real* __restrict x;
+  const real* __restrict z;
+  const real* __restrict vx;
+  const real* __restrict vz;
+  const real* __restrict w;
+  const real* __restrict r;
+  real* __restrict fx;
+  real* __restrict fz;
+  real* __restrict tq;
+  real* __restrict hist;
+};
+
+Arrays arrays(Grains& g, const NeighborList& nl, std::vector<real>& history) {
+  return {nl.start().data(), nl.partner().data(), g.x.data(), g.z.data(), g.vx.data(), g.vz.data(),
+          g.omega.data(), g.radius.data(), g.fx.data(), g.fz.data(), g.torque.data(), history.data()};
+}
+
+// The contact of pair k = (i, j): advances its spring, adds -F to j and returns F on i in
+// (fx, fz, torque); false (and the spring reset) if the grains do not touch.
+inline bool pair_force(const Arrays& a, std::uint32_t k, std::size_t i, std::uint32_t j, const ContactParams& p,
+                       real lx, real dt, real& fxk, real& fzk, real& tqk, ContactStats& st,
+                       std::vector<real>* collisions, real collision_speed) {
+  const real dx = min_image(a.x[i] - a.x[j], lx);
+  const real dz = a.z[i] - a.z[j];
+  const real ri = a.r[i], rj = a.r[j];
+  const real rsum = ri + rj;
+  const real d2 = dx * dx + dz * dz;
+  if (d2 >= rsum * rsum) {
+    a.hist[k] = 0;
+    return false;
+  }
+  const real dist = std::sqrt(d2);
+  const PairGeometry geo = pair_geometry(dx, dz, dist, ri, rj);
+  const RelativeVelocity rv =
+      relative_velocity(geo.nx, geo.nz, a.vx[i] - a.vx[j], a.vz[i] - a.vz[j], ri, a.w[i], rj, a.w[j]);
+  // A contact that begins: its spring is zero (set when the pair was last apart).
+  if (collisions && a.hist[k] == 0 && -rv.vn > collision_speed) collisions->push_back(a.z[j] + dz * (rj / rsum));
+  const ContactForce f = contact_force(p, geo.overlap, rv.vn, rv.vt, a.hist[k], dt);
+  a.hist[k] = f.xi;
+  // F on i = fn n + ft t with t = (-n_z, n_x); -F on j. Both torques are r ft (see header).
+  fxk = f.fn * geo.nx - f.ft * geo.nz;
+  fzk = f.fn * geo.nz + f.ft * geo.nx;
+  tqk = ri * f.ft;
+  a.fx[j] -= fxk;
+  a.fz[j] -= fzk;
+  a.tq[j] += rj * f.ft;
+  ++st.contacts;
+  if (geo.overlap > st.max_overlap) st.max_overlap = geo.overlap;
+  return true;
+}
+
+// Contacts of grains [begin, end) with their partners below `owned` (each pair under its lower
+// index i); pairs whose partner is at or beyond `owned` belong to another thread's block and are
+// appended to `foreign` instead (the serial call passes owned = n: there are none).
+ContactStats pair_block(std::size_t begin, std::size_t end, std::size_t owned, const Arrays& a,
+                        const ContactParams& p, real lx, real dt, std::vector<real>* collisions,
+                        real collision_speed, std::vector<ForeignPair>* foreign) {
   ContactStats st;
-  const std::uint32_t* __restrict start = nl.start().data();
-  const std::uint32_t* __restrict partner = nl.partner().data();
-  const real* __restrict x = g.x.data();
-  const real* __restrict z = g.z.data();
-  const real* __restrict vx = g.vx.data();
-  const real* __restrict vz = g.vz.data();
-  const real* __restrict w = g.omega.data();
-  const real* __restrict r = g.radius.data();
   for (std::size_t i = begin; i < end; ++i) {
-    const real xi = x[i], zi = z[i], ri = r[i], vxi = vx[i], vzi = vz[i], wi = w[i];
     real fxi = 0, fzi = 0, tqi = 0;
-    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
-      const std::uint32_t j = partner[k];
-      const real dx = min_image(xi - x[j], lx);
-      const real dz = zi - z[j];
-      const real rsum = ri + r[j];
-      const real d2 = dx * dx + dz * dz;
-      if (d2 >= rsum * rsum) {
-        hist[k] = 0;
+    for (std::uint32_t k = a.start[i]; k < a.start[i + 1]; ++k) {
+      const std::uint32_t j = a.partner[k];
+      if (j >= owned) {
+        foreign->push_back({static_cast<std::uint32_t>(i), k});
         continue;
       }
-      const real dist = std::sqrt(d2);
-      const PairGeometry geo = pair_geometry(dx, dz, dist, ri, r[j]);
-      const RelativeVelocity rv =
-          relative_velocity(geo.nx, geo.nz, vxi - vx[j], vzi - vz[j], ri, wi, r[j], w[j]);
-      // A contact that begins: its spring is zero (set when the pair was last apart).
-      if (collisions && hist[k] == 0 && -rv.vn > collision_speed)
-        collisions->push_back(z[j] + dz * (r[j] / rsum));
-      const ContactForce f = contact_force(p, geo.overlap, rv.vn, rv.vt, hist[k], dt);
-      hist[k] = f.xi;
-      // F on i = fn n + ft t with t = (-n_z, n_x); -F on j. Both torques are r ft (see header).
-      const real fxk = f.fn * geo.nx - f.ft * geo.nz;
-      const real fzk = f.fn * geo.nz + f.ft * geo.nx;
+      real fxk, fzk, tqk;
+      if (!pair_force(a, k, i, j, p, lx, dt, fxk, fzk, tqk, st, collisions, collision_speed)) continue;
       fxi += fxk;
       fzi += fzk;
-      tqi += ri * f.ft;
-      fx[j] -= fxk;
-      fz[j] -= fzk;
-      tq[j] += r[j] * f.ft;
-      ++st.contacts;
-      st.max_overlap = std::fmax(st.max_overlap, geo.overlap);
+      tqi += tqk;
     }
-    fx[i] += fxi;
-    fz[i] += fzi;
-    tq[i] += tqi;
+    a.fx[i] += fxi;
+    a.fz[i] += fzi;
+    a.tq[i] += tqi;
   }
   return st;
 }
@@ -80,14 +106,9 @@ int thread_count() {
 
 }  // namespace
 
-void ContactWorkspace::resize(std::size_t threads, std::size_t n) {
+void ContactWorkspace::resize(std::size_t threads) {
   if (collisions.size() < threads) collisions.resize(threads);
-  const std::size_t size = threads > 1 ? (threads - 1) * n : 0;
-  if (fx.size() != size) {
-    fx.assign(size, 0);
-    fz.assign(size, 0);
-    torque.assign(size, 0);
-  }
+  if (foreign.size() < threads) foreign.resize(threads);
 }
 
 ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vector<real>& history,
@@ -95,12 +116,12 @@ ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vecto
   const std::size_t n = g.size();
   const int nt = thread_count();
   const bool log = ws.collision_speed >= 0;
+  const Arrays a = arrays(g, nl, history);
   if (nt == 1 || static_cast<long>(n) < kParallelMinGrains) {
     if (log && ws.collisions.empty()) ws.collisions.resize(1);
-    return pair_block(0, n, g, nl, history.data(), p, lx, dt, g.fx.data(), g.fz.data(), g.torque.data(),
-                      log ? &ws.collisions[0] : nullptr, ws.collision_speed);
+    return pair_block(0, n, n, a, p, lx, dt, log ? &ws.collisions[0] : nullptr, ws.collision_speed, nullptr);
   }
-  ws.resize(static_cast<std::size_t>(nt), n);
+  ws.resize(static_cast<std::size_t>(nt));
   std::size_t contacts = 0;
   real max_overlap = 0;
 #pragma omp parallel num_threads(nt) reduction(+ : contacts) reduction(max : max_overlap)
@@ -111,38 +132,33 @@ ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vecto
 #else
     const int t = 0, team = 1;
 #endif
-    // Partition and reduce over the team actually running, so no grain is left out and no
-    // buffer of an absent thread is summed.
+    // Each thread owns a contiguous block of grains (a slab of the box once the grains are
+    // sorted by cell) and writes the loads of its own grains only. A pair whose partner lies in
+    // a later block is set aside, and those few pairs are done after the barrier by one thread,
+    // in the order of the blocks: no buffers to sum, no atomics, deterministic for a given team.
     const std::size_t begin = n * static_cast<std::size_t>(t) / team,
                       end = n * (static_cast<std::size_t>(t) + 1) / team;
-    real* bx = g.fx.data();
-    real* bz = g.fz.data();
-    real* bt = g.torque.data();
-    if (t > 0) {
-      const std::size_t off = (static_cast<std::size_t>(t) - 1) * n;
-      bx = ws.fx.data() + off;
-      bz = ws.fz.data() + off;
-      bt = ws.torque.data() + off;
-      std::fill(bx, bx + n, real(0));
-      std::fill(bz, bz + n, real(0));
-      std::fill(bt, bt + n, real(0));
-    }
+    std::vector<ForeignPair>& foreign = ws.foreign[static_cast<std::size_t>(t)];
+    foreign.clear();
+    std::vector<real>* clog = log ? &ws.collisions[static_cast<std::size_t>(t)] : nullptr;
+    ContactStats st = pair_block(begin, end, end, a, p, lx, dt, clog, ws.collision_speed, &foreign);
 #pragma omp barrier
-    const ContactStats st = pair_block(begin, end, g, nl, history.data(), p, lx, dt, bx, bz, bt,
-                                       log ? &ws.collisions[static_cast<std::size_t>(t)] : nullptr,
-                                       ws.collision_speed);
-    contacts += st.contacts;
-    max_overlap = std::fmax(max_overlap, st.max_overlap);
-#pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      for (int u = 1; u < team; ++u) {
-        const std::size_t off = (static_cast<std::size_t>(u) - 1) * n + i;
-        g.fx[i] += ws.fx[off];
-        g.fz[i] += ws.fz[off];
-        g.torque[i] += ws.torque[off];
+#pragma omp master
+    {
+      std::vector<real>* log0 = log ? &ws.collisions[0] : nullptr;
+      for (int u = 0; u < team; ++u) {
+        for (const ForeignPair& fp : ws.foreign[static_cast<std::size_t>(u)]) {
+          real fxk, fzk, tqk;
+          if (!pair_force(a, fp.k, fp.i, a.partner[fp.k], p, lx, dt, fxk, fzk, tqk, st, log0, ws.collision_speed))
+            continue;
+          a.fx[fp.i] += fxk;
+          a.fz[fp.i] += fzk;
+          a.tq[fp.i] += tqk;
+        }
       }
     }
+    contacts += st.contacts;
+    max_overlap = std::max(max_overlap, st.max_overlap);
   }
   return {contacts, max_overlap};
 }
@@ -168,7 +184,7 @@ ContactStats compute_floor_contacts(Grains& g, std::vector<real>& wall_history,
     g.fz[i] += f.fn;
     g.torque[i] += g.radius[i] * f.ft;
     ++contacts;
-    max_overlap = std::fmax(max_overlap, overlap);
+    if (overlap > max_overlap) max_overlap = overlap;
   }
   return {contacts, max_overlap};
 }

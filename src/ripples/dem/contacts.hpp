@@ -3,6 +3,7 @@
 // physics/contact_law.hpp.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "ripples/core/grains.hpp"
@@ -16,18 +17,22 @@ struct ContactStats {
   real max_overlap = 0;      // largest overlap [d]
 };
 
-// Per-thread force buffers for the threaded contact loop: thread 0 adds into the grain arrays,
-// thread t > 0 into its own buffer, and the buffers are summed in a fixed order afterwards, so the
-// result is deterministic for a given thread count. Sized once, reused every step.
-// It also holds the collision log: with collision_speed >= 0, every grain-grain contact that
-// begins (its tangential spring was zero: the pair was apart the step before) with a normal
-// approach speed above collision_speed appends the height of its contact point to the log of the
-// thread that found it. The log grows until its reader clears it (transport diagnostics, P_coll).
+// A pair (k in the neighbour list, under grain i) whose partner lies in another thread's block.
+struct ForeignPair {
+  std::uint32_t i, k;
+};
+
+// Per-thread state of the threaded contact loop, reused every step (no allocation once warm):
+// the pairs each thread sets aside for the serial pass (see compute_pair_contacts), and the
+// collision log: with collision_speed >= 0, every grain-grain contact that begins (its tangential
+// spring was zero: the pair was apart the step before) with a normal approach speed above
+// collision_speed appends the height of its contact point to the log of the thread that found it.
+// The log grows until its reader clears it (transport diagnostics, P_coll).
 struct ContactWorkspace {
-  std::vector<real> fx, fz, torque;  // (threads - 1) * n each
+  std::vector<std::vector<ForeignPair>> foreign;
   real collision_speed = -1;         // < 0: no collision log
   std::vector<std::vector<real>> collisions;  // per thread: contact-point heights [d]
-  void resize(std::size_t threads, std::size_t n);
+  void resize(std::size_t threads);
   void clear_collisions() {
     for (auto& c : collisions) c.clear();
   }
