@@ -7,3 +7,10 @@ target_link_libraries(bench_bed45k PRIVATE ripples_engine CLI11::CLI11)
 add_executable(bench_coupled_step coupled_step.cpp)
 target_link_libraries(bench_coupled_step PRIVATE ripples_engine CLI11::CLI11)
 target_compile_options(bench_coupled_step PRIVATE -Wall -Wextra)
+
+# micro: Google Benchmark microbenchmarks of the contact kernel and the neighbour build
+# (docs/performance.md, "Microbenchmarks"); Debian's libbenchmark-dev.
+find_package(benchmark REQUIRED)
+add_executable(bench_micro micro.cpp)
+target_link_libraries(bench_micro PRIVATE ripples_engine benchmark::benchmark)
+target_compile_options(bench_micro PRIVATE -Wall -Wextra)

@@ -17,6 +17,11 @@
 //   (c) --steps DEM steps of a Simulation without wind started from the current state (its grains
 //       and contact springs; the transport decays slowly without the wind, over the 1.5 sqrt(d/g)
 //       for the default --steps).
+// With --u-star U the wind is set to U after the spin-up (at the default u_* = 6, where transport
+// starts from rest) and run for --settle sqrt(d/g) before the timing: u_th = 1.31 sqrt(g d) at
+// s = 500, R = 22 (docs/scaling.md), so --u-star 3.94 is the u_*/u_th = 3.
+// Each repeat also reports the phase shares of the coupled steps (Simulation::time_phases) and the
+// cost of the transport diagnostics sampled every diagnostics.every steps on the same trajectory.
 // Prints one line per repeat and a table of medians with min-max over the repeats.
 #include <omp.h>
 
@@ -28,6 +33,7 @@
 #include <vector>
 
 #include "ripples/analysis/transport.hpp"
+#include "ripples/analysis/transport_diagnostics.hpp"
 #include "ripples/io/run_output.hpp"
 #include "ripples/setup/bed.hpp"
 #include "ripples/sim/run.hpp"
@@ -63,6 +69,9 @@ struct Sample {
   double dem = 0;            // mean DEM-only step
   double shots_per_solve = 0;
   std::uint64_t solves = 0;
+  PhaseTimes phases;          // of the coupled steps [s]
+  double diagnostics = 0;     // transport diagnostics' samples during the coupled steps [s]
+  double wall = 0;            // the coupled steps with the samples [s]
 };
 
 }  // namespace
@@ -71,7 +80,7 @@ int main(int argc, char** argv) {
   CLI::App app{"coupled_step: the coupled (wind) step against the DEM step, in transport"};
   Config cfg;  // the default case
   std::uint64_t grains = cfg.bed.count, steps = 2000;
-  real lx = cfg.domain.lx, spinup = 45, rewarm = 8;
+  real lx = cfg.domain.lx, spinup = 45, rewarm = 8, u_star = 0, settle = 30;
   int threads = 1, repeat = 5;
   std::string bed_path, state_path, label = "ripples";
   app.add_option("--grains", grains, "free grains (bed.count)")->capture_default_str();
@@ -87,6 +96,8 @@ int main(int argc, char** argv) {
                  "else the state after --spinup is saved there");
   app.add_option("--rewarm", rewarm, "wind time after loading --state [sqrt(d/g)] (T_avg is 4)")->capture_default_str();
   app.add_option("--label", label, "name of this build in the output");
+  app.add_option("--u-star", u_star, "the wind of the timing [sqrt(g d)] (0: the default 6, no change)");
+  app.add_option("--settle", settle, "wind time at --u-star before the timing [sqrt(d/g)]")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   omp_set_num_threads(threads);
 
@@ -138,7 +149,27 @@ int main(int argc, char** argv) {
              seconds(t_spin, Clock::now()));
   if (!state_path.empty() && !std::filesystem::exists(state_path))
     save_bed(state_path, sim->grains(), info, sim->springs());
+  if (u_star > 0) {
+    const auto t_settle = Clock::now();
+    sim->wind()->set_u_star(u_star);
+    const real t_to = sim->time() + settle;
+    while (sim->time() < t_to) sim->step();
+    fmt::print(stderr, "[{}] {:.1f} sqrt(d/g) at u_* = {} in {:.1f} s\n", label, settle, u_star,
+               seconds(t_settle, Clock::now()));
+  }
   const Wind& wind = *sim->wind();
+  TransportDiagnosticsParams dp;  // the run's diagnostics (sim/transport_output.cpp's defaults)
+  dp.lx = lx;
+  dp.phi_b = measure.phi_b;
+  dp.dz = cfg.diagnostics.dz;
+  dp.z_max = std::min<real>(cfg.domain.height, measure.surface + 200);
+  dp.level_min = measure.surface + cfg.diagnostics.level_min;
+  dp.level_step = cfg.diagnostics.level_step;
+  dp.levels = static_cast<std::size_t>(std::floor((cfg.diagnostics.level_max - cfg.diagnostics.level_min) /
+                                                  cfg.diagnostics.level_step + 1e-9)) + 1;
+  dp.reptation_height = cfg.diagnostics.reptation_height;
+  TransportDiagnostics diag(dp, sim->grains());
+  const std::uint64_t every = cfg.diagnostics.every;
   fmt::print("[{}] {} grains ({} free), L_x = {} d, {} fluid nodes, dt = {:.3g}, {} thread(s), u_* = {}, "
              "q_s = {:.3g} d sqrt(g d) at the start of the timing\n",
              label, sim->grains().size(), sim->grains().count_free(), lx, wind.z().size(), params.dt, threads,
@@ -153,11 +184,18 @@ int main(int argc, char** argv) {
     std::uint64_t n_with = 0;
     std::vector<double> times(steps);
     std::vector<char> solved(steps);
+    sim->time_phases(true);
+    const auto t_all = Clock::now();
     for (std::uint64_t k = 0; k < steps; ++k) {
       const std::uint64_t before = wind.solves();
       const auto t0 = Clock::now();
       sim->step();
-      const double dt = seconds(t0, Clock::now());
+      const auto t1 = Clock::now();
+      const double dt = seconds(t0, t1);
+      if (sim->step_count() % every == 0) {
+        diag.sample(sim->grains(), static_cast<real>(every) * params.dt);
+        s.diagnostics += seconds(t1, Clock::now());
+      }
       times[k] = dt;
       solved[k] = wind.solves() != before;
       all += dt;
@@ -168,6 +206,10 @@ int main(int argc, char** argv) {
         without += dt;
       }
     }
+    s.wall = seconds(t_all, Clock::now());
+    s.phases = sim->phase_times();
+    sim->time_phases(false);
+    diag.take_block();
     std::vector<double> excess;
     for (std::uint64_t k = 0; k < steps; ++k) {
       if (!solved[k]) continue;
@@ -193,6 +235,14 @@ int main(int argc, char** argv) {
                "{:.0f} us, coupled/DEM {:.2f}\n",
                label, r, s.coupled, s.forces, s.solve, s.solve_mean, s.solves, s.shots_per_solve, s.share, s.dem,
                s.coupled / s.dem);
+    const PhaseTimes& ph = s.phases;
+    fmt::print("[{}] repeat {}: shares of the coupled steps with the diagnostics: integrate {:.1f} %, neighbour "
+               "{:.1f} %, contacts {:.1f} %, fluid forces {:.1f} %, fluid (averages + solve) {:.1f} %, "
+               "diagnostics {:.1f} %; {:.4g} particle-steps/s coupled, {:.4g} DEM alone\n",
+               label, r, 100 * ph.integrate / s.wall, 100 * ph.neighbor / s.wall, 100 * ph.contacts / s.wall,
+               100 * ph.fluid_forces / s.wall, 100 * ph.fluid / s.wall, 100 * s.diagnostics / s.wall,
+               1e6 * static_cast<double>(sim->grains().size()) / s.coupled,
+               1e6 * static_cast<double>(sim->grains().size()) / s.dem);
     samples.push_back(s);
   }
   auto col = [&](auto member) {

@@ -202,7 +202,7 @@ bool NeighborList::needs_rebuild(const Grains& g) const {
 
 std::size_t NeighborList::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(keys_) + bytes(cell_count_) + bytes(cell_begin_) + bytes(grain_slot_) + bytes(order_) +
+  return bytes(keys_) + bytes(cell_count_) + bytes(cell_begin_) + bytes(grain_slot_) + bytes(order_) + bytes(sort_key_) +
          bytes(fill_) + bytes(start_) + bytes(partner_) + bytes(old_start_) + bytes(old_partner_) +
          bytes(old_history_) + bytes(x0_) + bytes(z0_);
 }

@@ -1,6 +1,7 @@
 #include "ripples/sim/simulation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <unordered_map>
 
@@ -203,12 +204,16 @@ ContactSprings Simulation::springs() const {
   return s;
 }
 
-void Simulation::compute_forces(real spring_dt) {
+void Simulation::contact_forces(real spring_dt) {
   reset_forces(g_, p_.gravity);
   stats_ = compute_pair_contacts(g_, nl_, history_, p_.contact, p_.lx, spring_dt, workspace_);
   const ContactStats wall = compute_floor_contacts(g_, wall_history_, p_.contact, spring_dt);
   stats_.contacts += wall.contacts;
   stats_.max_overlap = std::max(stats_.max_overlap, wall.max_overlap);
+}
+
+void Simulation::compute_forces(real spring_dt) {
+  contact_forces(spring_dt);
   if (wind_) wind_->apply_forces(g_);
 }
 
@@ -220,6 +225,10 @@ void Simulation::enable_wind(const WindConfig& cfg, real phi_b, real bed_surface
 
 void Simulation::step() {
   const real half = real(0.5) * p_.dt;
+  if (timing_) {
+    timed_step();
+    return;
+  }
   kick(g_, half);
   drift(g_, p_.dt, p_.lx, p_.height);
   if (nl_.needs_rebuild(g_)) rebuild_neighbors();
@@ -228,6 +237,44 @@ void Simulation::step() {
   time_ += p_.dt;
   ++steps_;
   if (wind_) wind_->end_step(g_, time_);
+}
+
+// The same step as step(), with the clock read between the phases.
+void Simulation::timed_step() {
+  using Clock = std::chrono::steady_clock;
+  auto lap = [last = Clock::now()](double& into) mutable {
+    const auto now = Clock::now();
+    into += std::chrono::duration<double>(now - last).count();
+    last = now;
+  };
+  const real half = real(0.5) * p_.dt;
+  kick(g_, half);
+  drift(g_, p_.dt, p_.lx, p_.height);
+  lap(phases_.integrate);
+  if (nl_.needs_rebuild(g_)) rebuild_neighbors();
+  lap(phases_.neighbor);
+  contact_forces(p_.dt);
+  lap(phases_.contacts);
+  if (wind_) wind_->apply_forces(g_);
+  lap(phases_.fluid_forces);
+  kick(g_, half);
+  time_ += p_.dt;
+  ++steps_;
+  lap(phases_.integrate);
+  if (wind_) wind_->end_step(g_, time_);
+  lap(phases_.fluid);
+}
+
+std::size_t Simulation::memory_bytes() const {
+  auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  std::size_t b = 0;
+  for (const auto* v : {&g_.x, &g_.z, &g_.vx, &g_.vz, &g_.omega, &g_.fx, &g_.fz, &g_.torque, &g_.radius, &g_.inv_mass,
+                        &g_.inv_inertia, &history_, &wall_history_, &ref_x_, &ref_z_, &scratch_.r})
+    b += bytes(*v);
+  b += bytes(g_.fixed) + bytes(g_.id) + bytes(order_) + bytes(new_index_) + bytes(scratch_.u8) + bytes(scratch_.u64);
+  for (const auto& f : workspace_.foreign) b += bytes(f);
+  for (const auto& c : workspace_.collisions) b += bytes(c);
+  return b + nl_.memory_bytes();
 }
 
 real Simulation::kinetic_energy_of(std::size_t i) const {

@@ -42,6 +42,16 @@ struct SimParams {
 real choose_time_step(const Config& cfg, const Grains& g);
 SimParams make_sim_params(const Config& cfg, const Grains& g);
 
+// Wall time of each phase of the step, summed over the steps since timing was switched on
+// (Simulation::time_phases) [s]. integrate: the two half-kicks and the drift; neighbor: the
+// rebuild check, the rebuilds and the re-sorts; contacts: gravity, grain-grain and floor contacts;
+// fluid_forces: drag and Archimedes on every grain; fluid: Wind::end_step (the averages of tau_p
+// and Z(x), and the solve every n_f steps).
+struct PhaseTimes {
+  double integrate = 0, neighbor = 0, contacts = 0, fluid_forces = 0, fluid = 0;
+  double total() const { return integrate + neighbor + contacts + fluid_forces + fluid; }
+};
+
 struct Energy {
   real kinetic = 0;    // translational + rotational
   real potential = 0;  // gravitational, m g z
@@ -72,6 +82,7 @@ class Simulation {
   // bed_surface the height of the bed surface (see Wind).
   void enable_wind(const WindConfig& cfg, real phi_b, real bed_surface);
   const Wind* wind() const { return wind_.get(); }
+  Wind* wind() { return wind_.get(); }  // e.g. to change u_* during a run
 
   void step();
   void run_steps(std::uint64_t n) {
@@ -107,8 +118,21 @@ class Simulation {
   Energy energy() const;
   real kinetic_energy_per_free_grain() const;
 
+  // Phase timing (benchmarks): off by default; on, each step reads the clock six or seven times
+  // (~0.1 us in all against >= 50 us for a step of 2,000 grains).
+  void time_phases(bool on) {
+    timing_ = on;
+    phases_ = {};
+  }
+  const PhaseTimes& phase_times() const { return phases_; }
+  // Heap memory held by the grains, the neighbour list, the contact history, the sorting and
+  // thread buffers (capacities; not the wind's column, O(N_z), nor the recorders).
+  std::size_t memory_bytes() const;
+
  private:
-  void compute_forces(real spring_dt);
+  void compute_forces(real spring_dt);  // contact_forces, then the fluid forces
+  void contact_forces(real spring_dt);  // gravity, grain-grain and floor contacts
+  void timed_step();
   // The list, and its reference positions for save_state; re-sorts first if sort or if due.
   void rebuild_neighbors(bool sort = false);
   void reorder_grains();  // the sort itself: grains, history, wall springs, listeners
@@ -131,6 +155,8 @@ class Simulation {
   std::vector<std::uint32_t> order_, new_index_;
   Grains::Scratch scratch_;
   std::vector<std::function<void(std::span<const std::uint32_t>)>> reorder_listeners_;
+  bool timing_ = false;
+  PhaseTimes phases_;
 };
 
 }  // namespace ripples
