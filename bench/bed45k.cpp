@@ -76,6 +76,8 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "timed steps")->capture_default_str();
   app.add_option("--bed", bed_path, "settled bed file (made and saved if missing)")->capture_default_str();
   app.add_option("--threads", threads, "thread counts to time")->capture_default_str();
+  real skin = 0.2;  // LAMMPS' bed45k.in: neighbor 0.2 bin
+  app.add_option("--skin", skin, "Verlet skin [d]")->capture_default_str();
   app.add_option("--sort-every", sort_every, "neighbor.sort_every values to time (0: never sort)")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -110,6 +112,7 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "bench_bed45k: {} (remove {} to pour the bed again)\n", e.what(), bed_path);
     return 2;
   }
+  cfg.neighbor.skin = skin;  // the timed runs (the bed was poured with the default)
   const Bed bed = tile(poured, lx, tiles);
   cfg.domain.lx = lx * static_cast<real>(tiles);
   const std::size_t n = bed.grains.size();
@@ -127,11 +130,11 @@ int main(int argc, char** argv) {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const PhaseTimes& ph = sim.phase_times();
       const double ps = static_cast<double>(n) * static_cast<double>(steps) / wall;
-      fmt::print("{{\"code\": \"ripples\", \"threads\": {}, \"grains\": {}, \"lx\": {}, \"sort_every\": {}, \"steps\": {}, "
+      fmt::print("{{\"code\": \"ripples\", \"threads\": {}, \"grains\": {}, \"lx\": {}, \"skin\": {}, \"sort_every\": {}, \"steps\": {}, "
                  "\"seconds\": {:.4f}, \"particle_steps_per_s\": {:.4e}, \"neighbor_builds\": {}, \"sorts\": {}, "
                  "\"share\": {{\"integrate\": {:.4f}, \"neighbor\": {:.4f}, \"contacts\": {:.4f}}}, "
                  "\"bytes_per_grain\": {:.1f}, \"max_rss_mib\": {:.1f}}}\n",
-                 nt, n, cfg.domain.lx, sort, steps, wall, ps, sim.neighbors().build_count() - builds0,
+                 nt, n, cfg.domain.lx, skin, sort, steps, wall, ps, sim.neighbors().build_count() - builds0,
                  sim.sort_count() - sorts0, ph.integrate / wall, ph.neighbor / wall, ph.contacts / wall,
                  static_cast<double>(sim.memory_bytes()) / static_cast<double>(n), max_rss_mib());
       std::fflush(stdout);

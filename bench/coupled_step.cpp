@@ -72,6 +72,7 @@ struct Sample {
   PhaseTimes phases;          // of the coupled steps [s]
   double diagnostics = 0;     // transport diagnostics' samples during the coupled steps [s]
   double wall = 0;            // the coupled steps with the samples [s]
+  std::uint64_t builds = 0;   // neighbour-list builds during the coupled steps
 };
 
 }  // namespace
@@ -97,6 +98,8 @@ int main(int argc, char** argv) {
   app.add_option("--rewarm", rewarm, "wind time after loading --state [sqrt(d/g)] (T_avg is 4)")->capture_default_str();
   app.add_option("--label", label, "name of this build in the output");
   app.add_option("--u-star", u_star, "the wind of the timing [sqrt(g d)] (0: the default 6, no change)");
+  app.add_option("--skin", cfg.neighbor.skin, "Verlet skin [d]")->capture_default_str();
+  app.add_option("--sort-every", cfg.neighbor.sort_every, "neighbor.sort_every [steps]")->capture_default_str();
   app.add_option("--settle", settle, "wind time at --u-star before the timing [sqrt(d/g)]")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   omp_set_num_threads(threads);
@@ -185,6 +188,7 @@ int main(int argc, char** argv) {
     std::vector<double> times(steps);
     std::vector<char> solved(steps);
     sim->time_phases(true);
+    const std::uint64_t builds0 = sim->neighbors().build_count();
     const auto t_all = Clock::now();
     for (std::uint64_t k = 0; k < steps; ++k) {
       const std::uint64_t before = wind.solves();
@@ -207,6 +211,7 @@ int main(int argc, char** argv) {
       }
     }
     s.wall = seconds(t_all, Clock::now());
+    s.builds = sim->neighbors().build_count() - builds0;
     s.phases = sim->phase_times();
     sim->time_phases(false);
     diag.take_block();
@@ -238,11 +243,13 @@ int main(int argc, char** argv) {
     const PhaseTimes& ph = s.phases;
     fmt::print("[{}] repeat {}: shares of the coupled steps with the diagnostics: integrate {:.1f} %, neighbour "
                "{:.1f} %, contacts {:.1f} %, fluid forces {:.1f} %, fluid (averages + solve) {:.1f} %, "
-               "diagnostics {:.1f} %; {:.4g} particle-steps/s coupled, {:.4g} DEM alone\n",
+               "diagnostics {:.1f} %; {:.4g} particle-steps/s coupled, {:.4g} DEM alone; a neighbour build every "
+               "{:.1f} steps\n",
                label, r, 100 * ph.integrate / s.wall, 100 * ph.neighbor / s.wall, 100 * ph.contacts / s.wall,
                100 * ph.fluid_forces / s.wall, 100 * ph.fluid / s.wall, 100 * s.diagnostics / s.wall,
                1e6 * static_cast<double>(sim->grains().size()) / s.coupled,
-               1e6 * static_cast<double>(sim->grains().size()) / s.dem);
+               1e6 * static_cast<double>(sim->grains().size()) / s.dem,
+               static_cast<double>(steps) / static_cast<double>(std::max<std::uint64_t>(s.builds, 1)));
     samples.push_back(s);
   }
   auto col = [&](auto member) {

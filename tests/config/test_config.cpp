@@ -94,7 +94,8 @@ const std::vector<std::string> kAllKeys = {"domain.lx",
                                            "diagnostics.upper_altitude",
                                            "diagnostics.reptation_height",
                                            "diagnostics.collision_speed",
-                                           "diagnostics.block_time"};
+                                           "diagnostics.block_time",
+                                           "diagnostics.x_bin"};
 const std::vector<std::string> kGrainKeys = {"diameter", "x", "z", "vx", "vz", "omega", "fixed"};
 
 Config parse(const std::string& text) {
@@ -220,6 +221,7 @@ void expect_same(const Config& a, const Config& b) {
   EXPECT_EQ(a.diagnostics.reptation_height, b.diagnostics.reptation_height);
   EXPECT_EQ(a.diagnostics.collision_speed, b.diagnostics.collision_speed);
   EXPECT_EQ(a.diagnostics.block_time, b.diagnostics.block_time);
+  EXPECT_EQ(a.diagnostics.x_bin, b.diagnostics.x_bin);
 }
 
 // "section.key" -> value text of the key lines of a to_toml output, outside [[bed.grain]].
@@ -269,7 +271,7 @@ Config every_key_changed() {
   c.output.track_interval = 0.02;
   c.output.profile_interval = 0.25;
   c.output.average_start = 30;
-  c.diagnostics = {false, 7, 0.3, -2.5, 10.5, 0.25, 6, 2.5, 0.2, 3};
+  c.diagnostics = {false, 7, 0.3, -2.5, 10.5, 0.25, 6, 2.5, 0.2, 3, 1.5};
   c.output.checkpoint_interval = 2.5;
   c.output.checkpoint_wall_interval = 30;
   c.checks = {50, 0.4};
@@ -901,10 +903,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"BoxTooNarrow",
                 "[domain]\nlx = 4\n",
                 {"domain.lx = 4 is too small", "grain_size.diameter_max", "neighbor.skin",
-                 "3 * (1.2 + 0.2) = 4.2"}},
+                 "3 * (1.2 + 0.5) = 5.1"}},
         BadCase{"BoxTooNarrowForExplicitGrain",
                 "[domain]\nlx = 8\n" + kGrains + grain("diameter = 2.5\nx = 1\nz = 2"),
-                {"domain.lx = 8 is too small", "bed.grain[0].diameter", "3 * (2.5 + 0.2) = 8.1"}},
+                {"domain.lx = 8 is too small", "bed.grain[0].diameter", "3 * (2.5 + 0.5) = 9"}},
         BadCase{"PouredBedTooDeep",
                 "[bed]\ncount = 200000\n",
                 {"bed.count = 200000", "domain.lx = 150", "domain.height = 1000"}},

@@ -78,6 +78,7 @@ Case simulation_case(std::size_t cols, std::size_t rows, real lx, real speed) {
   c.cfg.domain.height = 100;
   c.cfg.domain.floor = FloorKind::flat;
   c.cfg.wind.u_star = 9;
+  c.cfg.neighbor.skin = 0.2;  // a short skin: the list is rebuilt several times after the save
   c.grains = lattice(cols, rows, lx, 7, speed);
   c.params = make_sim_params(c.cfg, c.grains);
   return c;

@@ -49,7 +49,10 @@ struct TimeConfig {
 };
 
 struct NeighborConfig {
-  real skin = 0.2;  // [d] Verlet skin
+  // [d] Verlet skin. 0.5 rather than LAMMPS' usual 0.2: in transport the fastest saltating grains
+  // (tens of sqrt(g d) high up) force a rebuild every 3 steps at 0.2 and every 8 at 0.5, and the
+  // longer list costs the settled bed nothing measurable (docs/performance.md).
+  real skin = 0.5;
   // Re-sort the grains by cell every this many steps (at the next neighbour build); 0: never.
   std::uint64_t sort_every = 1000;
 };
@@ -135,6 +138,7 @@ struct DiagnosticsConfig {
   real reptation_height = 3;        // [d] hops lower than this are reptation, higher saltation
   real collision_speed = 0.1;       // [sqrt(g d)] approach speed above which a new contact is a collision
   real block_time = 5;              // [sqrt(d/g)] length of the blocks for averages and error bars
+  real x_bin = 2;                   // [d] bin width of the profiles along x (erosion, deposition, flux)
 };
 
 // Numerical faults (docs/restart.md): checked while a run goes; a fault stops it with exit code 3.
