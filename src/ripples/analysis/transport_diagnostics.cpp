@@ -25,10 +25,26 @@ std::vector<real> log_bin_edges(real lo, real hi, std::size_t bins) {
   return e;
 }
 
+std::complex<real> project_mode(std::span<const real> f, real length, std::size_t m) {
+  const std::size_t n = f.size();
+  if (n == 0 || !(length > 0)) throw std::invalid_argument("project_mode: needs a profile and a length > 0");
+  const real k = 2 * std::numbers::pi_v<real> * static_cast<real>(m) / length, dx = length / static_cast<real>(n);
+  real re = 0, im = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const real a = k * (static_cast<real>(j) + real(0.5)) * dx;
+    re += f[j] * std::cos(a);
+    im -= f[j] * std::sin(a);
+  }
+  return {2 * re / static_cast<real>(n), 2 * im / static_cast<real>(n)};
+}
+
 TransportDiagnostics::TransportDiagnostics(const TransportDiagnosticsParams& p, const Grains& g) : p_(p) {
-  if (!(p.lx > 0 && p.phi_b > 0 && p.dz > 0 && p.z_max > 0 && p.level_step > 0 && p.levels >= 1))
-    throw std::invalid_argument("TransportDiagnostics: lx, phi_b, dz, z_max, level_step must be > 0, levels >= 1");
+  if (!(p.lx > 0 && p.phi_b > 0 && p.dz > 0 && p.z_max > 0 && p.level_step > 0 && p.levels >= 1 && p.x_bin > 0))
+    throw std::invalid_argument("TransportDiagnostics: lx, phi_b, dz, z_max, level_step, x_bin must be > 0, levels >= 1");
   nz_ = static_cast<std::size_t>(std::ceil(p.z_max / p.dz));
+  if (!(p.lx / p.x_bin <= 1e5)) throw std::invalid_argument("TransportDiagnostics: more than 1e5 bins along x (x_bin)");
+  nx_ = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(p.lx / p.x_bin)));
+  dx_ = p.lx / static_cast<real>(nx_);
   length_edges_ = log_bin_edges(p.length_min, p.length_max, p.length_bins);
   height_edges_ = log_bin_edges(p.height_min, p.height_max, p.height_bins);
   inv_log_length_ = static_cast<real>(p.length_bins) / std::log(p.length_max / p.length_min);
@@ -53,6 +69,40 @@ TransportDiagnostics::TransportDiagnostics(const TransportDiagnosticsParams& p, 
   dep_.assign(L * 2, 0);
   hop_flux_.assign(L * 2, 0);
   hops_.assign(L, 0);
+  xero_.assign(L * 2 * nx_, 0);
+  xdep_.assign(L * 2 * nx_, 0);
+  xhflux_.assign(L * 2 * nx_, 0);
+  xbelow_.assign((L + 1) * nx_, 0);
+  xvol_.assign((L + 1) * nx_, 0);
+}
+
+real TransportDiagnostics::wrap_x(real x) const {
+  const real w = x - p_.lx * std::floor(x / p_.lx);
+  return w >= p_.lx || w < 0 ? 0 : w;
+}
+
+std::size_t TransportDiagnostics::x_bin_of(real x) const {
+  return std::min(static_cast<std::size_t>(wrap_x(x) / dx_), nx_ - 1);
+}
+
+void TransportDiagnostics::add_segment(real a, real b, real w, real* out) const {
+  if (b < a) std::swap(a, b), w = -w;
+  real r = b - a;
+  const real windings = std::floor(r / p_.lx);
+  if (windings > 0) {
+    for (std::size_t j = 0; j < nx_; ++j) out[j] += w * windings;
+    r -= windings * p_.lx;
+  }
+  const real s = wrap_x(a);
+  std::size_t j = x_bin_of(s);
+  real piece = std::min(r, static_cast<real>(j + 1) * dx_ - s);
+  while (r > 0) {
+    piece = std::fmax(piece, 0);
+    out[j] += w * piece / dx_;
+    r -= piece;
+    j = j + 1 == nx_ ? 0 : j + 1;
+    piece = std::min(r, dx_);
+  }
 }
 
 std::size_t TransportDiagnostics::levels_below(real z) const {
@@ -77,6 +127,10 @@ void TransportDiagnostics::land(std::size_t i, std::size_t k, real volume, real 
   ero_[k * 2 + pop] += volume;
   dep_[k * 2 + pop] += volume;
   hop_flux_[k * 2 + pop] += volume * l;
+  const std::size_t row = (k * 2 + pop) * nx_;
+  xero_[row + x_bin_of(x_up)] += volume;
+  xdep_[row + x_bin_of(xu)] += volume;
+  add_segment(x_up, xu, volume, xhflux_.data() + row);
   hops_[k] += 1;
   if (l >= p_.length_min)
     psi_[k * p_.length_bins + log_bin(std::min(l, p_.length_max * real(0.999999)), p_.length_min, inv_log_length_,
@@ -92,8 +146,12 @@ real TransportDiagnostics::sample(const Grains& g, real dt) {
   const real inv_dz = 1 / p_.dz;
   real q = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (g.fixed[i]) continue;
     const real vol = volume_of(g.radius[i]);
+    const std::size_t xb = x_bin_of(g.x[i]);
+    if (g.fixed[i]) {
+      xvol_[levels_below(g.z[i]) * nx_ + xb] += vol * dt;
+      continue;
+    }
     // Profiles, by the centre's bin, weighted by the time this sample stands for.
     const real zb = std::floor(g.z[i] * inv_dz);
     if (zb >= 0 && zb < static_cast<real>(nz_)) {
@@ -114,6 +172,8 @@ real TransportDiagnostics::sample(const Grains& g, real dt) {
     }
     for (std::size_t k = 0; k < now; ++k) apex_[i * L + k] = std::fmax(apex_[i * L + k], z);
     below_[i] = static_cast<std::uint32_t>(now);
+    xbelow_[now * nx_ + xb] += vol * g.vx[i] * dt;
+    xvol_[now * nx_ + xb] += vol * dt;
   }
   std::fill(vf_tmp_.begin(), vf_tmp_.end(), 0);
   accumulate_volume_fraction(g, p_.lx, p_.dz, true, [&](std::size_t i) { return g.z[i]; }, vf_tmp_);
@@ -183,6 +243,34 @@ DiagnosticsBlock TransportDiagnostics::take_block() {
   b.deposition = scaled(dep_);
   b.hop_flux = scaled(hop_flux_);
   b.hops = hops_;
+  // Along x.
+  const real per_bin = 1 / (p_.phi_b * 1 * dx_ * T), per_width = 1 / (p_.phi_b * 1 * T);
+  b.x_erosion.resize(xero_.size()), b.x_deposition.resize(xdep_.size()), b.x_hop_flux.resize(xhflux_.size());
+  for (std::size_t j = 0; j < xero_.size(); ++j) {
+    b.x_erosion[j] = xero_[j] * per_bin;
+    b.x_deposition[j] = xdep_[j] * per_bin;
+    b.x_hop_flux[j] = xhflux_[j] * per_width;
+  }
+  b.x_flux_below.assign(L * nx_, 0);
+  b.x_flux.assign(nx_, 0);
+  for (std::size_t j = 0; j < nx_; ++j) {
+    real below = 0;  // the grains with at most k levels at or below them are under level k
+    for (std::size_t k = 0; k < L; ++k) {
+      below += xbelow_[k * nx_ + j];
+      b.x_flux_below[k * nx_ + j] = below * per_bin;
+    }
+    b.x_flux[j] = (below + xbelow_[L * nx_ + j]) * per_bin;
+  }
+  // Bed profiles: the volume per bin under each level (cumulative over the rows), less its mean.
+  b.x_bed_below.assign(L * nx_, 0);
+  b.x_bed.assign(nx_, 0);
+  std::vector<real> cum(nx_, 0);
+  for (std::size_t k = 0; k <= L; ++k) {
+    real tot = 0;
+    for (std::size_t j = 0; j < nx_; ++j) cum[j] += xvol_[k * nx_ + j], tot += cum[j];
+    real* out = k < L ? b.x_bed_below.data() + k * nx_ : b.x_bed.data();
+    for (std::size_t j = 0; j < nx_; ++j) out[j] = (cum[j] / (dx_ * 1) - tot / (p_.lx * 1)) / (p_.phi_b * T);
+  }
   duration_ = q_sum_ = 0;
   samples_ = 0;
   for (const auto& [name, v] : sums(*this)) std::fill(v->begin(), v->end(), 0);

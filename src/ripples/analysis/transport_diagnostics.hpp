@@ -16,9 +16,25 @@
 // its hops land (a hop is classified only once its apex is known).
 // Collisions: contact-point heights of the contacts that begin (from the contact kernel's log),
 // binned by dz; P_coll(z) is their normalised histogram.
+// Along x (issue 5, Figs. 3b and 4), in Nx bins of width dx = L_x / Nx (`diagnostics.x_bin`,
+// rounded to a whole number of bins), per level and population, on the horizontal lines z_k:
+//   erosion(x)    += V at the hop's take-off x (wrapped)   } rates per unit length of bed:
+//   deposition(x) += V at its landing x                    } / (phi_b W dx T), W = 1 d
+//   hop flux(x)   += V |[x_up, x_down] n bin| / dx: the flux the landed hop carried over the bin
+//                    (signed, every periodic image), / (phi_b W T); its mean over x is hop_flux
+// and, per level, the flux of the grains below it, sampled: flux_below(x) += V u_x dt for the free
+// grains under z_k in the bin, / (phi_b W dx T), and the same of all the grains, flux(x); the bed profile of the grains themselves,
+// bed(x) = (V(x) / (dx W) - V_total / (L_x W)) / phi_b averaged over the block (Z(x) of MODEL.md on
+// these bins, without the wind's running average), and bed_below(x) the same of the grains under
+// each level (with its own mean removed). Mass conservation under z_k reads exactly
+//   d bed_below/dt = deposition - erosion - d flux_below/dx   (hops counted when they land), so
+//   d bed/dt = deposition - erosion (both populations) - d flux_below/dx + d bed_above/dt,
+// the last term being the grains above z_k: those in flight (bounded) and, where z_k cuts the
+// bed, the crests above it. This is what the growth-rate split rests on.
 #pragma once
 
 #include <array>
+#include <complex>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -44,6 +60,7 @@ struct TransportDiagnosticsParams {
   std::size_t length_bins = 60;
   real height_min = 0.01, height_max = 1e3;  // [d]
   std::size_t height_bins = 50;
+  real x_bin = 2;  // [d] bin width along x (rounded to a whole number of bins in lx)
   real level(std::size_t k) const { return level_min + static_cast<real>(k) * level_step; }
 };
 
@@ -51,6 +68,11 @@ struct TransportDiagnosticsParams {
 std::vector<real> log_bin_edges(real lo, real hi, std::size_t bins);
 
 enum Population : std::size_t { kReptation = 0, kSaltation = 1 };
+
+// Complex amplitude of mode m of a profile f sampled at the centres x_j = (j + 1/2) L / N of N
+// bins: (2/N) sum_j f_j exp(-i k x_j), k = 2 pi m / L, so that f = A cos(k x + p) gives A e^{i p}
+// (exactly, for 1 <= m < N/2). Phases are relative to x = 0.
+std::complex<real> project_mode(std::span<const real> f, real length, std::size_t m);
 
 // The rates of one block of time (see the header comment for the normalisation).
 struct DiagnosticsBlock {
@@ -68,6 +90,14 @@ struct DiagnosticsBlock {
   std::vector<real> deposition;      // (levels x 2) landing rate by population
   std::vector<real> hop_flux;        // (levels x 2) horizontal flux carried by the landed hops, sum V l / (phi_b A T)
   std::vector<real> hops;            // (levels) number of hops landed
+  // Along x (Nx bins; see the header comment), index (level * 2 + population) * Nx + bin:
+  std::vector<real> x_erosion;       // (levels x 2 x Nx) take-off rate per unit bed length [sqrt(g d)]
+  std::vector<real> x_deposition;    // (levels x 2 x Nx) landing rate
+  std::vector<real> x_hop_flux;      // (levels x 2 x Nx) flux carried by the landed hops [d sqrt(g d)]
+  std::vector<real> x_flux_below;    // (levels x Nx) flux of the grains below the level [d sqrt(g d)]
+  std::vector<real> x_flux;          // (Nx) flux of all the grains: d bed/dt = -d x_flux/dx
+  std::vector<real> x_bed;           // (Nx) bed profile of the grains, mean over the block [d]
+  std::vector<real> x_bed_below;     // (levels x Nx) the same of the grains below each level
 };
 
 class TransportDiagnostics {
@@ -92,14 +122,21 @@ class TransportDiagnostics {
   std::size_t profile_bins() const { return nz_; }
   const std::vector<real>& length_edges() const { return length_edges_; }
   const std::vector<real>& height_edges() const { return height_edges_; }
+  std::size_t x_bins() const { return nx_; }
+  real x_bin_width() const { return dx_; }
 
  private:
   std::size_t levels_below(real z) const;  // number of levels at or below z
   void land(std::size_t i, std::size_t k, real volume, real xu);
   static std::size_t log_bin(real v, real lo, real inv_log_step, std::size_t bins);
+  real wrap_x(real x) const;
+  std::size_t x_bin_of(real x) const;  // bin of x (any real: wrapped)
+  // Adds w |[a, b] n bin| / dx to out[bin] for every bin, over all periodic images (b < a: -w).
+  void add_segment(real a, real b, real w, real* out) const;
 
   TransportDiagnosticsParams p_;
-  std::size_t nz_ = 0;
+  std::size_t nz_ = 0, nx_ = 1;
+  real dx_ = 0;
   std::vector<real> length_edges_, height_edges_;
   real inv_log_length_ = 0, inv_log_height_ = 0;
   // Per grain.
@@ -114,12 +151,18 @@ class TransportDiagnostics {
     return std::array{std::pair{"phi", &d.phi_},     std::pair{"flux", &d.flux_},   std::pair{"vf", &d.vf_},
                       std::pair{"coll", &d.coll_},   std::pair{"psi", &d.psi_},     std::pair{"hop_h", &d.hop_h_},
                       std::pair{"short", &d.short_}, std::pair{"ero", &d.ero_},     std::pair{"dep", &d.dep_},
-                      std::pair{"hop_flux", &d.hop_flux_}, std::pair{"hops", &d.hops_}};
+                      std::pair{"hop_flux", &d.hop_flux_}, std::pair{"hops", &d.hops_},
+                      std::pair{"x_ero", &d.xero_},     std::pair{"x_dep", &d.xdep_},   std::pair{"x_hop_flux", &d.xhflux_},
+                      std::pair{"x_below", &d.xbelow_}, std::pair{"x_vol", &d.xvol_}};
   }
   // Block sums.
   real duration_ = 0, q_sum_ = 0;
   std::size_t samples_ = 0;
   std::vector<real> phi_, flux_, vf_, vf_tmp_, coll_, psi_, hop_h_, short_, ero_, dep_, hop_flux_, hops_;
+  // Along x: xbelow_ is by the number of levels at or below the grain ((levels + 1) x Nx), summed
+  // into flux_below per level by take_block; xvol_ is sum V dt per bin, fixed grains included, by
+  // the same index ((levels + 1) x Nx).
+  std::vector<real> xero_, xdep_, xhflux_, xbelow_, xvol_;
 };
 
 }  // namespace ripples

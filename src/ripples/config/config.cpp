@@ -295,6 +295,7 @@ void fields(V& v, S& s) {
   v.field("collision_speed", s.collision_speed,
           {non_negative, "sqrt(g d)", "approach speed above which a new contact counts as a collision"});
   v.field("block_time", s.block_time, {positive, "sqrt(d/g)", "block length of averages and error bars"});
+  v.field("x_bin", s.x_bin, {positive, "d", "bin width of the profiles along x"});
 }
 
 template <class V, Is<Config> S>

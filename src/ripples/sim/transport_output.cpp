@@ -4,12 +4,15 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <complex>
 #include <filesystem>
+#include <numbers>
 #include <fstream>
 #include <limits>
 
 #include <fmt/format.h>
 
+#include "ripples/analysis/bed_analysis.hpp"
 #include "ripples/analysis/statistics.hpp"
 #include "ripples/io/checkpoint.hpp"
 
@@ -30,6 +33,7 @@ TransportDiagnosticsParams make_params(const Config& cfg, real phi_b, real bed_s
   p.level_step = d.level_step;
   p.levels = static_cast<std::size_t>(std::floor((d.level_max - d.level_min) / d.level_step + 1e-9)) + 1;
   p.reptation_height = d.reptation_height;
+  p.x_bin = d.x_bin;
   return p;
 }
 
@@ -46,6 +50,208 @@ std::size_t nearest_level(const TransportDiagnosticsParams& p, real z) {
   const real k = std::round((z - p.level_min) / p.level_step);
   if (!(k > 0)) return 0;
   return std::min<std::size_t>(static_cast<std::size_t>(k), p.levels - 1);
+}
+
+const std::complex<real> kNaNc(std::numeric_limits<real>::quiet_NaN(), std::numeric_limits<real>::quiet_NaN());
+
+// Periodic linear interpolation of f (values at the bin centres (j + 1/2) dx) at x.
+real interpolate_periodic(std::span<const real> f, real dx, real x) {
+  const auto n = static_cast<real>(f.size());
+  real u = x / dx - real(0.5);
+  u -= n * std::floor(u / n);
+  auto j0 = static_cast<std::size_t>(u);
+  if (j0 >= f.size()) j0 = 0;
+  const real w = u - static_cast<real>(j0);
+  const std::size_t j1 = j0 + 1 == f.size() ? 0 : j0 + 1;
+  return (1 - w) * f[j0] + w * f[j1];
+}
+
+// The growth-rate split (GrowthSplit) over the blocks from average_start, at level kb, and the
+// profiles at that level in the frame of the mode (into arrays, if given).
+GrowthSplit growth_split(const Config& cfg, const TransportDiagnosticsParams& p, std::size_t kb,
+                         std::span<const real> block_start, std::span<const DiagnosticsBlock> blocks,
+                         std::vector<std::pair<std::string, std::vector<real>>>* arrays) {
+  GrowthSplit s;
+  std::vector<const DiagnosticsBlock*> use;
+  std::vector<real> t_mid;
+  for (std::size_t b = 0; b < blocks.size(); ++b)
+    if (block_start[b] + 1e-9 >= cfg.output.average_start && blocks[b].duration > 0 && !blocks[b].x_bed.empty()) {
+      use.push_back(&blocks[b]);
+      t_mid.push_back(block_start[b] + blocks[b].duration / 2);
+    }
+  if (use.size() < 3) return s;
+  const std::size_t nx = use.front()->x_bed.size();
+  const real L = p.lx, dx = L / static_cast<real>(nx);
+  std::size_t m = 0;
+  if (cfg.bed.shape == BedShape::sine) {
+    m = static_cast<std::size_t>(cfg.bed.wavenumber_mode);
+  } else {
+    real best = 0;
+    for (std::size_t j = 1; 2 * j < nx; ++j)
+      if (const real a = std::abs(project_mode(use.back()->x_bed, L, j)); a > best) best = a, m = j;
+  }
+  if (m == 0 || 2 * m >= nx) return s;
+  const real k = 2 * std::numbers::pi_v<real> * static_cast<real>(m) / L;
+  const std::complex<real> minus_ik(0, -k);
+  const std::size_t N = use.size();
+  std::vector<std::complex<real>> z(N), flux(N);
+  std::vector<real> amp(N), phase(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    const std::complex<real> zb = project_mode(use[i]->x_bed, L, m);
+    if (!(std::abs(zb) > 0)) return s;
+    amp[i] = std::abs(zb), phase[i] = std::arg(zb);
+  }
+  // The denominators: the mode as fitted over the window, |Z^| = exp(a + sigma t), arg Z^ = p0 + w t
+  // (the blocks' own Z^ carry the noise of the grains in flight, which a ratio would amplify).
+  std::vector<real> log_amp(N), unwrapped(phase);
+  for (std::size_t i = 0; i < N; ++i) log_amp[i] = std::log(amp[i]);
+  for (std::size_t i = 1; i < N; ++i) {
+    const real two_pi = 2 * std::numbers::pi_v<real>;
+    unwrapped[i] = unwrapped[i - 1] + (phase[i] - phase[i - 1]) - two_pi * std::round((phase[i] - phase[i - 1]) / two_pi);
+  }
+  const LineFit fa = fit_line(t_mid, log_amp), fp = fit_line(t_mid, unwrapped);
+  for (std::size_t i = 0; i < N; ++i) {
+    z[i] = std::polar(std::exp(fa.a + fa.b * t_mid[i]), fp.a + fp.b * t_mid[i]);
+    flux[i] = use[i]->x_flux.size() == nx ? minus_ik * project_mode(use[i]->x_flux, L, m) / z[i] : kNaNc;
+  }
+  std::vector<real> d(nx);
+  auto net = [&](const DiagnosticsBlock& b, std::size_t level, std::size_t pop) {
+    const std::size_t row = (level * 2 + pop) * nx;
+    for (std::size_t j = 0; j < nx; ++j) d[j] = b.x_deposition[row + j] - b.x_erosion[row + j];
+    return project_mode(d, L, m);
+  };
+  // The split at one level: each part's growth rate Re r and speed -Im r / k, per block.
+  auto at_level = [&](std::size_t level, GrowthSplit& g) {
+    std::vector<std::complex<real>> parts[6];  // reptation, saltation, below, hops, total, rest
+    for (std::size_t i = 0; i < N; ++i) {
+      const DiagnosticsBlock& b = *use[i];
+      const std::complex<real> rep = net(b, level, kReptation) / z[i], sal = net(b, level, kSaltation) / z[i];
+      const std::complex<real> below =
+          minus_ik * project_mode(std::span<const real>(b.x_flux_below).subspan(level * nx, nx), L, m) / z[i];
+      const std::complex<real> hops = rep + sal, total = hops + below;
+      for (auto [v, j] : {std::pair{rep, 0}, {sal, 1}, {below, 2}, {hops, 3}, {total, 4}, {flux[i] - total, 5}})
+        parts[j].push_back(v);
+    }
+    auto growth = [&](int j) {
+      std::vector<real> v(N);
+      for (std::size_t i = 0; i < N; ++i) v[i] = parts[j][i].real();
+      return mean_with_error(v);
+    };
+    auto speed = [&](int j) {
+      std::vector<real> v(N);
+      for (std::size_t i = 0; i < N; ++i) v[i] = -parts[j][i].imag() / k;
+      return mean_with_error(v);
+    };
+    g.reptation = growth(0), g.saltation = growth(1), g.below = growth(2), g.hops = growth(3), g.total = growth(4);
+    g.rest = growth(5);
+    g.speed_reptation = speed(0), g.speed_saltation = speed(1), g.speed_below = speed(2), g.speed_total = speed(4);
+    g.speed_rest = speed(5);
+    g.level = p.level(level);
+    // The rate of the mode of the bed below the level, Z_<^: with w = Z_<^ / Z^ (fitted), it is
+    // (dw/dt + lambda w) Z^, lambda = d ln Z^/dt; dw/dt from a straight line through the blocks.
+    std::vector<real> wr(N), wi(N);
+    for (std::size_t i = 0; i < N; ++i) {
+      const std::complex<real> w =
+          project_mode(std::span<const real>(use[i]->x_bed_below).subspan(level * nx, nx), L, m) / z[i];
+      wr[i] = w.real(), wi[i] = w.imag();
+    }
+    const LineFit lr = fit_line(t_mid, wr), li = fit_line(t_mid, wi);
+    const MeanError mr = mean_with_error(wr), mi = mean_with_error(wi);
+    const std::complex<real> lambda(fa.b, fp.b), wbar(mr.mean, mi.mean);
+    const std::complex<real> rate = lambda * wbar + std::complex<real>(lr.b, li.b);
+    const real werr = std::abs(lambda) * std::hypot(mr.error, mi.error);
+    g.bed_below = {rate.real(), std::hypot(std::sqrt(lr.var_b), werr), N};
+    g.speed_bed_below = {-rate.imag() / k, std::hypot(std::sqrt(li.var_b), werr) / k, N};
+  };
+  s.mode = m, s.blocks = N, s.wavelength = L / static_cast<real>(m);
+  at_level(kb, s);
+  {
+    std::vector<real> v(N), c(N);
+    for (std::size_t i = 0; i < N; ++i) v[i] = flux[i].real(), c[i] = -flux[i].imag() / k;
+    s.flux = mean_with_error(v), s.speed_flux = mean_with_error(c);
+  }
+  s.profile = growth_rate(t_mid, amp);
+  s.speed_profile = phase_speed(t_mid, phase, k);
+  if (arrays) {
+    // Every level's split (value, error), for choosing the level and seeing where it closes.
+    const std::size_t nl = p.levels;
+    std::vector<real> lz(nl), cols[14];
+    for (auto& c : cols) c.resize(nl);
+    for (std::size_t l = 0; l < nl; ++l) {
+      GrowthSplit g;
+      at_level(l, g);
+      lz[l] = g.level;
+      const MeanError* me[7] = {&g.reptation, &g.saltation, &g.below, &g.hops, &g.total, &g.rest, &g.bed_below};
+      for (int j = 0; j < 7; ++j) cols[2 * j][l] = me[j]->mean, cols[2 * j + 1][l] = me[j]->error;
+    }
+    arrays->emplace_back("split_levels/z", lz);
+    const char* names[7] = {"sigma_reptation", "sigma_saltation", "sigma_below", "sigma_hops",
+                            "sigma_total",     "sigma_rest",      "sigma_bed_below"};
+    for (int j = 0; j < 7; ++j) {
+      arrays->emplace_back(std::string("split_levels/") + names[j], cols[2 * j]);
+      arrays->emplace_back(std::string("split_levels/") + names[j] + "_error", cols[2 * j + 1]);
+    }
+  }
+  if (!arrays) return s;
+  // The frame of the mode: xi = x - x_c, x_c the crest (k x_c + arg Z^ = 0, the block's own phase)
+  // nearest above x = 0.
+  const real lambda = s.wavelength;
+  std::vector<real> xi(nx);
+  for (std::size_t j = 0; j < nx; ++j) xi[j] = (static_cast<real>(j) + real(0.5)) * dx;
+  arrays->emplace_back("ripple_frame/xi", xi);
+  std::vector<real> crest(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    real xc = -phase[i] / k;
+    xc -= lambda * std::floor(xc / lambda);
+    crest[i] = xc;
+  }
+  arrays->emplace_back("ripple_frame/crest", crest);
+  arrays->emplace_back("ripple_frame/time", t_mid);
+  auto framed = [&](const std::string& name, auto field, std::size_t offset) {
+    std::vector<real> mean(nx), err(nx), col(N);
+    for (std::size_t j = 0; j < nx; ++j) {
+      for (std::size_t i = 0; i < N; ++i)
+        col[i] = interpolate_periodic(std::span<const real>(use[i]->*field).subspan(offset, nx), dx, crest[i] + xi[j]);
+      const MeanError me = mean_with_error(col);
+      mean[j] = me.mean, err[j] = me.error;
+    }
+    arrays->emplace_back("ripple_frame/" + name, mean);
+    arrays->emplace_back("ripple_frame/" + name + "_error", err);
+  };
+  framed("bed", &DiagnosticsBlock::x_bed, 0);
+  framed("erosion_reptation", &DiagnosticsBlock::x_erosion, (kb * 2 + kReptation) * nx);
+  framed("erosion_saltation", &DiagnosticsBlock::x_erosion, (kb * 2 + kSaltation) * nx);
+  framed("deposition_reptation", &DiagnosticsBlock::x_deposition, (kb * 2 + kReptation) * nx);
+  framed("deposition_saltation", &DiagnosticsBlock::x_deposition, (kb * 2 + kSaltation) * nx);
+  framed("hop_flux_reptation", &DiagnosticsBlock::x_hop_flux, (kb * 2 + kReptation) * nx);
+  framed("hop_flux_saltation", &DiagnosticsBlock::x_hop_flux, (kb * 2 + kSaltation) * nx);
+  framed("flux_below", &DiagnosticsBlock::x_flux_below, kb * nx);
+  framed("flux", &DiagnosticsBlock::x_flux, 0);
+  return s;
+}
+
+void write_split(RunOutput& out, const GrowthSplit& s) {
+  const std::string g = "/diagnostics/summary/split/";
+  out.write_array(g + "mode", std::vector<real>{static_cast<real>(s.mode), s.wavelength, s.level,
+                                                static_cast<real>(s.blocks)});
+  auto put = [&](const char* name, const MeanError& v) { out.write_array(g + name, std::vector<real>{v.mean, v.error}); };
+  put("sigma_reptation", s.reptation);
+  put("sigma_saltation", s.saltation);
+  put("sigma_below", s.below);
+  put("sigma_hops", s.hops);
+  put("sigma_total", s.total);
+  put("sigma_rest", s.rest);
+  put("sigma_bed_below", s.bed_below);
+  put("sigma_flux", s.flux);
+  put("sigma_profile", s.profile);
+  put("speed_reptation", s.speed_reptation);
+  put("speed_saltation", s.speed_saltation);
+  put("speed_below", s.speed_below);
+  put("speed_total", s.speed_total);
+  put("speed_rest", s.speed_rest);
+  put("speed_bed_below", s.speed_bed_below);
+  put("speed_flux", s.speed_flux);
+  put("speed_profile", s.speed_profile);
 }
 
 }  // namespace
@@ -154,6 +360,7 @@ TransportSummary summarize(const Config& cfg, const TransportDiagnosticsParams& 
     arrays->emplace_back("landing_rate", landing);
     arrays->emplace_back("landing_rate_error", landing_err);
   }
+  s.split = growth_split(cfg, p, kb, block_start, blocks, arrays);
   return s;
 }
 
@@ -175,6 +382,31 @@ std::string summary_toml(const TransportSummary& s) {
     pair("reptation_rate", s.reptation_rate, s.reptation_rate_error);
     pair("saltation_rate", s.saltation_rate, s.saltation_rate_error);
     pair("reptation_share", s.reptation_share, s.reptation_share_error);
+    if (s.split.mode > 0) {
+      const GrowthSplit& g = s.split;
+      t += "# growth-rate split of the followed bed mode (docs/ripples.md)\n";
+      t += fmt::format("split_mode = {}\nsplit_blocks = {}\n", g.mode, g.blocks);
+      num("split_wavelength", g.wavelength);
+      num("split_level", g.level);
+      auto me = [&](const char* name, const MeanError& v) { pair(name, v.mean, v.error); };
+      me("sigma_reptation", g.reptation);
+      me("sigma_saltation", g.saltation);
+      me("sigma_below", g.below);
+      me("sigma_hops", g.hops);
+      me("sigma_total", g.total);
+      me("sigma_rest", g.rest);
+      me("sigma_bed_below", g.bed_below);
+      me("sigma_flux", g.flux);
+      me("sigma_profile", g.profile);
+      me("speed_reptation", g.speed_reptation);
+      me("speed_saltation", g.speed_saltation);
+      me("speed_below", g.speed_below);
+      me("speed_total", g.speed_total);
+      me("speed_rest", g.speed_rest);
+      me("speed_bed_below", g.speed_bed_below);
+      me("speed_flux", g.speed_flux);
+      me("speed_profile", g.speed_profile);
+    }
   } else {
     num("q_s", s.q_s);
   }
@@ -201,6 +433,9 @@ TransportRecorder::TransportRecorder(const Config& cfg, Simulation& sim, RunOutp
   out.write_array("/diagnostics/height_edges", diag_.height_edges());
   out.write_array("/diagnostics/bed_surface", std::vector<real>{bed_surface});
   out.write_array("/diagnostics/reptation_height", std::vector<real>{p.reptation_height});
+  std::vector<real> xc(diag_.x_bins());
+  for (std::size_t j = 0; j < xc.size(); ++j) xc[j] = (static_cast<real>(j) + real(0.5)) * diag_.x_bin_width();
+  out.write_array("/diagnostics/x", xc);
   q_time_.reserve(expected_samples + 1);
   q_series_.reserve(expected_samples + 1);
 }
@@ -235,6 +470,13 @@ void TransportRecorder::close_block(real t_end) {
   out_.append_array_row("/diagnostics/blocks/hop_flux", b.hop_flux);
   out_.append_array_row("/diagnostics/blocks/short_hops", b.short_hops);
   out_.append_array_row("/diagnostics/blocks/hops", b.hops);
+  out_.append_array_row("/diagnostics/blocks/x_erosion", b.x_erosion);
+  out_.append_array_row("/diagnostics/blocks/x_deposition", b.x_deposition);
+  out_.append_array_row("/diagnostics/blocks/x_hop_flux", b.x_hop_flux);
+  out_.append_array_row("/diagnostics/blocks/x_flux_below", b.x_flux_below);
+  out_.append_array_row("/diagnostics/blocks/x_flux", b.x_flux);
+  out_.append_array_row("/diagnostics/blocks/x_bed", b.x_bed);
+  out_.append_array_row("/diagnostics/blocks/x_bed_below", b.x_bed_below);
   block_start_times_.push_back(block_start_);
   blocks_.push_back(std::move(b));
   block_start_ = t_end;
@@ -247,7 +489,10 @@ auto block_fields(B& b) {
   return std::array{std::pair{"phi", &b.phi}, std::pair{"flux", &b.flux}, std::pair{"volume_fraction", &b.volume_fraction},
                     std::pair{"collisions", &b.collisions}, std::pair{"psi", &b.psi}, std::pair{"hop_height", &b.hop_height},
                     std::pair{"short_hops", &b.short_hops}, std::pair{"erosion", &b.erosion},
-                    std::pair{"deposition", &b.deposition}, std::pair{"hop_flux", &b.hop_flux}, std::pair{"hops", &b.hops}};
+                    std::pair{"deposition", &b.deposition}, std::pair{"hop_flux", &b.hop_flux}, std::pair{"hops", &b.hops},
+                    std::pair{"x_erosion", &b.x_erosion}, std::pair{"x_deposition", &b.x_deposition},
+                    std::pair{"x_hop_flux", &b.x_hop_flux}, std::pair{"x_flux_below", &b.x_flux_below},
+                    std::pair{"x_flux", &b.x_flux}, std::pair{"x_bed", &b.x_bed}, std::pair{"x_bed_below", &b.x_bed_below}};
 }
 }  // namespace
 
@@ -302,6 +547,17 @@ TransportSummary TransportRecorder::finish(const std::string& dir) {
   out_.write_array("/diagnostics/summary/steady_start", std::vector<real>{s.steady_start, s.steady ? 1.0 : 0.0});
   out_.write_array("/diagnostics/summary/z_bed", std::vector<real>{s.z_bed});
   out_.write_array("/diagnostics/summary/levels_used", std::vector<real>{s.level_bed, s.level_upper});
+  if (s.split.mode > 0) {
+    write_split(out_, s.split);
+    const GrowthSplit& g = s.split;
+    fmt::print(stderr, "[split] mode {} at z = {:.2f} d over {} blocks: growth rate reptation {:.3g} +- {:.2g}, saltation "
+               "{:.3g} +- {:.2g}, below the level {:.3g} +- {:.2g}, sum {:.3g} +- {:.2g}, rest above the level {:.3g} +- {:.2g}; "
+               "the bed below the level {:.3g} +- {:.2g}; all grains' flux {:.3g} +- {:.2g}; fitted to the profile {:.3g} +- {:.2g} sqrt(g/d)\n",
+               g.mode, g.level, g.blocks, g.reptation.mean, g.reptation.error, g.saltation.mean, g.saltation.error,
+               g.below.mean, g.below.error, g.total.mean, g.total.error, g.rest.mean, g.rest.error, g.bed_below.mean,
+               g.bed_below.error, g.flux.mean,
+               g.flux.error, g.profile.mean, g.profile.error);
+  }
   const std::filesystem::path path = std::filesystem::path(dir) / "summary.toml";
   std::ofstream f(path);
   f << summary_toml(s);

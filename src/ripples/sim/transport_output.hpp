@@ -9,14 +9,21 @@
 //   /diagnostics/blocks/psi (B, L * Nl), hop_height (B, L * Nh)     level-major
 //   /diagnostics/blocks/{erosion, deposition, hop_flux} (B, L * 2)  level-major, (reptation, saltation)
 //   /diagnostics/blocks/{short_hops, hops} (B, L)
+//   /diagnostics/blocks/{x_erosion, x_deposition, x_hop_flux} (B, L * 2 * Nx)   along x, level-major,
+//                                          then population, then x bin (docs/ripples.md)
+//   /diagnostics/blocks/x_flux_below, x_bed_below (B, L * Nx), x_flux, x_bed (B, Nx)
+//   /diagnostics/x (Nx)                    x bin centres [d]
 //   /diagnostics/q_series/{time, q_s} (S)  q_s at every sample, for the steady-state detection
 //   /diagnostics/summary/...               means and errors over the steady blocks (see finish)
+//   /diagnostics/summary/split/...         the growth-rate split of the followed bed mode
+//   /diagnostics/summary/ripple_frame/...  the profiles along x at the bed level, in the mode's frame
 #pragma once
 
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "ripples/analysis/statistics.hpp"
 #include "ripples/analysis/transport_diagnostics.hpp"
 #include "ripples/config/config.hpp"
 #include "ripples/io/run_output.hpp"
@@ -26,6 +33,31 @@ namespace ripples {
 
 class StateOut;
 class StateIn;
+
+// The growth rate and speed of the followed bed mode k (the sine bed's mode, else the dominant mode
+// of the grains' bed profile in the last block) split by what moves the sand (docs/ripples.md):
+// per block, the complex amplitudes on mode k, at the bed level, of D_pop = deposition_pop -
+// erosion_pop (bulk rates: dZ/dt = D) and of the flux below the level F; the block's rate of each
+// part is r = D^ / Z^ (below: -i k F^ / Z^), its growth rate Re r and its speed -Im r / k, where
+// Z^ is the mode of the grains' bed profile as fitted over the window at the block's mid-time
+// (straight lines of log |Z^| and of the unwrapped arg Z^ in t). Means and standard errors over the blocks that start at or after
+// output.average_start (those of the bed's own fits). `flux` is the same from the flux of all the
+// grains, -i k flux^ / Z^ (mass conservation: dZ/dt = -d flux/dx), and `rest` = flux - total: what
+// moves above the level outside the counted hops (the part of a crest above a level that cuts the
+// bed, hops under way). `profile` is the mode's growth rate and speed fitted to the blocks' Z^
+// (straight lines of log |Z^| and arg Z^ against the blocks' mid-times). `bed_below` is the rate
+// of the mode of the grains' bed under the level, Z_<^ (d Z_<^/dt / Z^): the crossings and the flux
+// below account for it exactly, so total = bed_below is the check of the bookkeeping, and
+// profile - bed_below is the part of the mode above the level.
+struct GrowthSplit {
+  std::size_t mode = 0, blocks = 0;
+  real wavelength = 0, level = 0;  // [d]; the bed level the split is on
+  // Growth rates [sqrt(g/d)]: hops = reptation + saltation, total = hops + below.
+  MeanError reptation, saltation, below, hops, total, rest, flux, profile;
+  MeanError bed_below;  // the rate of the mode of the bed below the level (what total must equal)
+  MeanError speed_reptation, speed_saltation, speed_below, speed_total, speed_rest, speed_flux, speed_profile;  // [sqrt(g d)]
+  MeanError speed_bed_below;
+};
 
 // The steady-state averages of a run (also what summary.toml holds).
 struct TransportSummary {
@@ -40,6 +72,7 @@ struct TransportSummary {
   real reptation_share = 0, reptation_share_error = 0;  // of the hops landing at the bed level, by volume
   real saltation_rate = 0, saltation_rate_error = 0;    // landing rate of saltation at the bed level
   real reptation_rate = 0, reptation_rate_error = 0;
+  GrowthSplit split;  // mode 0: none (no bed mode, or fewer than 3 blocks from output.average_start)
 };
 
 class TransportRecorder {

@@ -1,0 +1,163 @@
+#!/usr/bin/python3
+"""Ripple figures of the paper (Duran, Claudin & Andreotti 2014, Figs. 3b and 4) from one ripples
+run on a rippled bed (docs/ripples.md). Run with Debian's python3 (numpy, matplotlib, h5py).
+
+  plot_ripple.py DIR [-o FIGDIR]
+
+DIR/run.h5 must hold /diagnostics/summary/{split, split_levels, ripple_frame} (a run with the
+wind, the diagnostics and at least 3 blocks from output.average_start). Writes into FIGDIR
+(default DIR/figures):
+  fig4_flux_modulation.png   at the bed level, in the frame of the followed mode (crest at xi = 0):
+                             (a) the landing (deposition) and take-off (erosion) rates of reptation
+                             and saltation through the horizontal line, each over its mean along x;
+                             (b) the horizontal flux of each population's hops, over its mean, and
+                             the flux below the level; both with the normalised bed profile Z/A
+  fig3b_growth_split.png     (a) the growth rate split at the bed level, with errors, beside the
+                             rate of the bed below the level and the growth rate of the profile;
+                             (b) the split at every hop level
+and prints the numbers it draws.
+"""
+import argparse
+import os
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+GREEN, ORANGE, GREY, BLUE = "#2ca02c", "#ff7f0e", "0.45", "#1f77b4"
+
+
+def load(path):
+    f = h5py.File(os.path.join(path, "run.h5"), "r")
+    d = f["diagnostics/summary"]
+    if "split" not in d:
+        raise SystemExit(f"{path}/run.h5 has no /diagnostics/summary/split (no followed mode, or < 3 blocks)")
+    r = {"split": {k: d["split"][k][()] for k in d["split"]},
+         "levels": {k: d["split_levels"][k][()] for k in d["split_levels"]},
+         "frame": {k: d["ripple_frame"][k][()] for k in d["ripple_frame"]}}
+    g = f["bed_analysis/summary"]
+    r["bed_growth"] = g["growth_rate"][()] if "growth_rate" in g else np.array([np.nan, np.nan])
+    r["bed_speed"] = g["speed_phase"][()] if "speed_phase" in g else np.array([np.nan, np.nan])
+    r["lx"] = float(f["diagnostics/x"][-1] + f["diagnostics/x"][0])
+    f.close()
+    return r
+
+
+def normalised(v, e):
+    m = np.mean(v)
+    return (v / m, e / abs(m)) if m != 0 else (v * np.nan, e * np.nan)
+
+
+def fold(xi, v, e, wavelength):
+    """Folds a profile over L = m wavelengths onto one wavelength (mean of the m copies)."""
+    m = int(round((xi[-1] + xi[0]) / wavelength))
+    if m <= 1:
+        return xi / wavelength, v, e
+    n = len(xi) // m
+    return xi[:n] / wavelength, v[: n * m].reshape(m, n).mean(0), np.sqrt((e[: n * m].reshape(m, n) ** 2).mean(0) / m)
+
+
+def fig4(r, out):
+    fr, sp = r["frame"], r["split"]
+    wavelength = sp["mode"][1]
+    xi = fr["xi"]
+    bed_x, bed, _ = fold(xi, fr["bed"], fr["bed_error"], wavelength)
+    amp = np.max(np.abs(bed))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharex=True)
+    panels = [
+        (axes[0], "(a) vertical flux through the bed level", [
+            ("deposition_reptation", "reptation, landing", GREEN, "-"),
+            ("erosion_reptation", "reptation, take-off", GREEN, "--"),
+            ("deposition_saltation", "saltation, landing", ORANGE, "-"),
+            ("erosion_saltation", "saltation, take-off", ORANGE, "--")]),
+        (axes[1], "(b) horizontal flux at the bed level", [
+            ("hop_flux_reptation", "reptation hops", GREEN, "-"),
+            ("hop_flux_saltation", "saltation hops", ORANGE, "-"),
+            ("flux_below", "grains below the level", BLUE, "-")])]
+    for ax, title, series in panels:
+        for key, label, colour, style in series:
+            x, v, e = fold(xi, fr[key], fr[key + "_error"], wavelength)
+            if np.mean(v) == 0:
+                print(f"  {key}: zero (no such hops at this level)")
+                continue
+            v, e = normalised(v, e)
+            ax.errorbar(x, v, yerr=e, color=colour, ls=style, marker="o", ms=3, capsize=2, label=label)
+            print(f"  {key}: mean {np.mean(fr[key]):.4g}, modulation {np.min(v):.2f} .. {np.max(v):.2f}")
+        ax.axhline(1, color="k", lw=0.6)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel(r"$\xi/\lambda$ (crest at 0, wind to the right)")
+        ax.set_ylabel("over its mean along x")
+        tw = ax.twinx()
+        tw.plot(bed_x, bed / amp, color=GREY, lw=2, label=r"bed $Z/A$")
+        tw.set_ylim(-3, 3)
+        tw.set_ylabel(r"$Z/A$", color=GREY)
+        h1, l1 = ax.get_legend_handles_labels()
+        h2, l2 = tw.get_legend_handles_labels()
+        ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper right")
+    fig.suptitle(f"Fig. 4: flux along the ripple, level z = {sp['mode'][2]:.2f} d, lambda = {wavelength:.0f} d, "
+                 f"{sp['mode'][3]:.0f} blocks, A = {amp:.2f} d", fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(out, "fig4_flux_modulation.png")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def fig3b(r, out):
+    sp, lv = r["split"], r["levels"]
+    names = [("sigma_reptation", "reptation", GREEN), ("sigma_saltation", "saltation", ORANGE),
+             ("sigma_below", "below the level", BLUE), ("sigma_total", "sum", "k"),
+             ("sigma_bed_below", "bed below the level", "0.6"), ("sigma_rest", "rest above the level", "0.8"),
+             ("sigma_profile", "profile (grains)", "#9467bd")]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4))
+    ax = axes[0]
+    vals = [sp[k] for k, _, _ in names] + [r["bed_growth"]]
+    labels = [l for _, l, _ in names] + ["profile (bed recorder)"]
+    colours = [c for _, _, c in names] + ["#8c564b"]
+    ax.bar(range(len(vals)), [v[0] for v in vals], yerr=[v[1] for v in vals], color=colours, capsize=3)
+    ax.set_xticks(range(len(vals)))
+    ax.set_xticklabels(labels, rotation=35, ha="right", fontsize=8)
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_ylabel(r"$\sigma$ [$\sqrt{g/d}$]")
+    ax.set_title(f"(a) split at the bed level z = {sp['mode'][2]:.2f} d (mode {sp['mode'][0]:.0f})", fontsize=10)
+    for (k, l, _), v in zip(names, vals):
+        print(f"  {k:16s} {v[0]:+.4g} +- {v[1]:.2g}")
+    print(f"  bed recorder     {r['bed_growth'][0]:+.4g} +- {r['bed_growth'][1]:.2g}")
+    ax = axes[1]
+    z = lv["z"]
+    for k, l, c in names[:5]:
+        ax.errorbar(z, lv[k], yerr=lv[k + "_error"], color=c, marker="o", ms=3, capsize=2, label=l)
+    g = r["bed_growth"]
+    ax.axhspan(g[0] - g[1], g[0] + g[1], color="#8c564b", alpha=0.3, label="growth rate (bed recorder)")
+    ax.axvline(sp["mode"][2], color="k", ls=":", lw=0.8)
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel("hop level z [d]")
+    ax.set_ylabel(r"$\sigma$ [$\sqrt{g/d}$]")
+    ax.set_title("(b) the split at every level (dotted: the bed level)", fontsize=10)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = os.path.join(out, "fig3b_growth_split.png")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dir")
+    ap.add_argument("-o", "--out")
+    a = ap.parse_args()
+    out = a.out or os.path.join(a.dir, "figures")
+    os.makedirs(out, exist_ok=True)
+    r = load(a.dir)
+    print("Fig. 4 (bed level, frame of the mode):")
+    print(" ", fig4(r, out))
+    print("Fig. 3b (growth-rate split):")
+    print(" ", fig3b(r, out))
+
+
+if __name__ == "__main__":
+    main()
