@@ -24,7 +24,7 @@ TSAN_ENV = TSAN_OPTIONS=halt_on_error=1:ignore_noninstrumented_modules=1
 FUZZ_TARGETS ?= $(patsubst fuzz/fuzz_%.cpp,%,$(wildcard fuzz/fuzz_*.cpp))
 FUZZ_SECONDS ?= 600
 
-.PHONY: soak figures deps build run test test-release test-asan test-tsan test-fuzz fuzz-build fuzz bench validate format clean
+.PHONY: soak figures deps build run test test-release test-asan test-tsan test-fuzz fuzz-build fuzz bench bench-bed45k bench-micro validate format clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -88,10 +88,20 @@ figures:
 soak: build
 	bash scripts/soak.sh $(BUILD)
 
-# bed45k side by side with LAMMPS (minutes; see docs/performance.md).
+# The performance report (docs/performance.md): bed45k side by side with LAMMPS, cost against N,
+# the coupled step at u*/u_th = 3, microbenchmarks; 10-15 minutes, on a quiet machine.
 bench: build
 	@bash scripts/install-deps.sh bench
+	bash bench/run_performance.sh $(BUILD)
+
+# bed45k with LAMMPS alone (5 minutes).
+bench-bed45k: build
+	@bash scripts/install-deps.sh bench
 	bash bench/run_bed45k.sh $(BUILD)
+
+# The Google Benchmark microbenchmarks alone.
+bench-micro: build
+	./$(BUILD)/bench/bench_micro
 
 # Opt-in validation runs (minutes; not part of make test). Today: the coupling-numerics check of
 # issue 3, which is known to fail (docs/wind.md), and the ParaView check if pvpython is installed.

@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
                  "transport state file: if it exists, loaded (the wind is switched on again and run for --rewarm); "
                  "else the state after --spinup is saved there");
   app.add_option("--rewarm", rewarm, "wind time after loading --state [sqrt(d/g)] (T_avg is 4)")->capture_default_str();
+  // (the state file holds the grains after the spin-up and, with --u-star, the settle)
   app.add_option("--label", label, "name of this build in the output");
   app.add_option("--u-star", u_star, "the wind of the timing [sqrt(g d)] (0: the default 6, no change)");
   app.add_option("--skin", cfg.neighbor.skin, "Verlet skin [d]")->capture_default_str();
@@ -128,10 +129,11 @@ int main(int argc, char** argv) {
   const SimParams params = make_sim_params(cfg, bed.grains);
   const BedMeasure measure = initial_bed_measure(cfg, bed.grains);  // of the settled bed, as `ripples run`
 
-  // Into transport.
+  // Into transport: --spinup at the default u_* = 6, then (with --u-star) --settle at the timed
+  // wind; the state is saved after both. A saved state is run at the timed wind for --rewarm.
   std::unique_ptr<Simulation> sim;
-  real warm = spinup;
-  if (!state_path.empty() && std::filesystem::exists(state_path)) {
+  const bool loaded = !state_path.empty() && std::filesystem::exists(state_path);
+  if (loaded) {
     BedFileInfo got;
     ContactSprings springs;
     Grains g = load_bed(state_path, &got, &springs);
@@ -140,25 +142,26 @@ int main(int argc, char** argv) {
       return 2;
     }
     sim = std::make_unique<Simulation>(std::move(g), params, springs);
-    warm = rewarm;
+    if (u_star > 0) cfg.wind.u_star = u_star;
   } else {
     sim = std::make_unique<Simulation>(bed.grains, params, bed.springs);
   }
   sim->enable_wind(cfg.wind, measure.phi_b, measure.surface);
-  const auto t_spin = Clock::now();
-  const real t_end = sim->time() + warm;
-  while (sim->time() < t_end) sim->step();
-  fmt::print(stderr, "[{}] {:.1f} sqrt(d/g) of wind to reach transport in {:.1f} s\n", label, warm,
-             seconds(t_spin, Clock::now()));
-  if (!state_path.empty() && !std::filesystem::exists(state_path))
-    save_bed(state_path, sim->grains(), info, sim->springs());
-  if (u_star > 0) {
-    const auto t_settle = Clock::now();
-    sim->wind()->set_u_star(u_star);
-    const real t_to = sim->time() + settle;
-    while (sim->time() < t_to) sim->step();
-    fmt::print(stderr, "[{}] {:.1f} sqrt(d/g) at u_* = {} in {:.1f} s\n", label, settle, u_star,
-               seconds(t_settle, Clock::now()));
+  auto run_for = [&](real duration, const std::string& what) {
+    const auto t0 = Clock::now();
+    const real t_end = sim->time() + duration;
+    while (sim->time() < t_end) sim->step();
+    fmt::print(stderr, "[{}] {:.1f} sqrt(d/g) {} in {:.1f} s\n", label, duration, what, seconds(t0, Clock::now()));
+  };
+  if (loaded) {
+    run_for(rewarm, fmt::format("at u_* = {} from the saved state", cfg.wind.u_star));
+  } else {
+    run_for(spinup, "of wind at u_* = 6 to reach transport");
+    if (u_star > 0) {
+      sim->wind()->set_u_star(u_star);
+      run_for(settle, fmt::format("at u_* = {}", u_star));
+    }
+    if (!state_path.empty()) save_bed(state_path, sim->grains(), info, sim->springs());
   }
   const Wind& wind = *sim->wind();
   TransportDiagnosticsParams dp;  // the run's diagnostics (sim/transport_output.cpp's defaults)

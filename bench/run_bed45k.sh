@@ -14,7 +14,13 @@ mkdir -p "$work"
 
 echo "machine: $(lscpu | sed -n 's/^Model name: *//p') ($(nproc) cores), $(date -u +%Y-%m-%d)"
 echo "== ripples (bench_bed45k --steps $steps --threads 1 $ncores)"
-"$build/bench/bench_bed45k" --steps "$steps" --bed "$work/bed45k_bed.h5" --threads 1 "$ncores" | tee "$work/ripples.jsonl"
+# The same work as LAMMPS (skin 0.2 d, sorted every 1000 steps as LAMMPS' atom_modify default),
+# then the same with ripples' default skin (0.5 d) and without sorting, for docs/performance.md.
+{
+  "$build/bench/bench_bed45k" --steps "$steps" --bed "$work/bed45k_bed.h5" --threads 1 "$ncores" --skin 0.2 --sort-every 1000
+  "$build/bench/bench_bed45k" --steps "$steps" --bed "$work/bed45k_bed.h5" --threads 1 "$ncores" --skin 0.5 --sort-every 1000
+  "$build/bench/bench_bed45k" --steps "$steps" --bed "$work/bed45k_bed.h5" --threads 1 "$ncores" --skin 0.2 --sort-every 0
+} | tee "$work/ripples.jsonl"
 
 if [ "${SKIP_LAMMPS:-0}" != 1 ]; then
   if ! command -v lmp >/dev/null; then echo "lmp not found (Debian package lammps): run make deps"; exit 1; fi
@@ -33,8 +39,13 @@ if [ "${SKIP_LAMMPS:-0}" != 1 ]; then
 import json, sys
 rip = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 lmp = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
-for r, l in zip(rip, lmp):
-    print(f"ratio ripples/LAMMPS on {r['threads']} core(s): {r['particle_steps_per_s'] / l['particle_steps_per_s']:.2f}"
-          f"  (ripples {r['particle_steps_per_s']:.3e}, LAMMPS {l['particle_steps_per_s']:.3e} particle-steps/s)")
+for l in lmp:
+    for r in rip:
+        if r['threads'] != l['ranks']:
+            continue
+        what = "same work (skin 0.2, sorted)" if (r['skin'], r['sort_every']) == (0.2, 1000) else \
+            f"skin {r['skin']}, sort_every {r['sort_every']}"
+        print(f"ratio ripples/LAMMPS on {l['ranks']} core(s), {what}: {r['particle_steps_per_s'] / l['particle_steps_per_s']:.2f}"
+              f"  (ripples {r['particle_steps_per_s']:.3e}, LAMMPS {l['particle_steps_per_s']:.3e} particle-steps/s)")
 PY
 fi

@@ -8,14 +8,6 @@
 
 namespace ripples {
 
-namespace {
-constexpr std::int64_t kEmpty = INT64_MIN;
-
-std::uint64_t hash_key(std::int64_t key) {
-  return static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ull;
-}
-}  // namespace
-
 void NeighborList::configure(real lx, real skin, real max_radius) {
   lx_ = lx;
   skin_ = skin;
@@ -26,22 +18,6 @@ void NeighborList::configure(real lx, real skin, real max_radius) {
     throw std::invalid_argument("neighbour grid: the box length must hold at least 3 cells");
   cell_x_ = lx / static_cast<real>(ncx_);
   x0_.clear();
-}
-
-std::uint32_t NeighborList::find_or_insert(std::int64_t key) {
-  std::uint64_t s = (hash_key(key) >> 20) & mask_;
-  while (keys_[s] != kEmpty && keys_[s] != key) s = (s + 1) & mask_;
-  keys_[s] = key;
-  return static_cast<std::uint32_t>(s);
-}
-
-std::int64_t NeighborList::find(std::int64_t key) const {
-  std::uint64_t s = (hash_key(key) >> 20) & mask_;
-  while (keys_[s] != kEmpty) {
-    if (keys_[s] == key) return static_cast<std::int64_t>(s);
-    s = (s + 1) & mask_;
-  }
-  return -1;
 }
 
 std::int64_t NeighborList::cell_column(real x) const {
@@ -111,33 +87,47 @@ void NeighborList::renumber(std::span<const std::uint32_t> new_index, std::vecto
 
 void NeighborList::build(const Grains& g, std::vector<real>& history) {
   const std::size_t n = g.size();
-  // 1. Hash the occupied cells (table at most half full).
-  std::size_t cap = 16;
-  while (cap < 2 * n) cap <<= 1;
-  mask_ = cap - 1;
-  keys_.assign(cap, kEmpty);
-  cell_count_.assign(cap, 0);
-  cell_begin_.resize(cap);
-  grain_slot_.resize(n);
-  auto cell_ix = [&](real x) { return cell_column(x); };
-  auto cell_iz = [&](real z) { return cell_row(z); };
+  const auto ncx = static_cast<std::size_t>(ncx_);
+  // 1. Cell of every grain; grains bucketed by column (counting sort along x), then by row within
+  //    each column: order_ lists the grains cell by cell, column-major.
+  grain_row_.resize(n);
+  grain_column_.resize(n);
+  column_begin_.assign(ncx + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const std::int64_t key = cell_iz(g.z[i]) * ncx_ + cell_ix(g.x[i]);
-    const std::uint32_t s = find_or_insert(key);
-    grain_slot_[i] = s;
-    ++cell_count_[s];
+    grain_column_[i] = static_cast<std::uint32_t>(cell_column(g.x[i]));
+    grain_row_[i] = cell_row(g.z[i]);
+    ++column_begin_[grain_column_[i] + 1];
   }
-  // 2. Bucket the grains by cell (counting sort over the table).
-  std::uint32_t acc = 0;
-  for (std::size_t s = 0; s < cap; ++s) {
-    cell_begin_[s] = acc;
-    acc += cell_count_[s];
-  }
+  for (std::size_t c = 0; c < ncx; ++c) column_begin_[c + 1] += column_begin_[c];
   order_.resize(n);
-  fill_.assign(cell_begin_.begin(), cell_begin_.end());
-  for (std::size_t i = 0; i < n; ++i) order_[fill_[grain_slot_[i]]++] = static_cast<std::uint32_t>(i);
+  fill_.assign(column_begin_.begin(), column_begin_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) order_[fill_[grain_column_[i]]++] = static_cast<std::uint32_t>(i);
+  // 2. Within a column, by row (a column holds tens of grains: insertion sort, stable, and nearly
+  //    free when the grains are already sorted by cell), then the occupied cells of each column in
+  //    increasing row: cell_row_, cell_begin_ (into order_), and column_cells_ (into the cells).
+  cell_row_.clear();
+  cell_begin_.clear();
+  column_cells_.assign(ncx + 1, 0);
+  for (std::size_t c = 0; c < ncx; ++c) {
+    const std::uint32_t b = column_begin_[c], e = column_begin_[c + 1];
+    for (std::uint32_t k = b + 1; k < e; ++k) {
+      const std::uint32_t v = order_[k];
+      std::uint32_t m = k;
+      for (; m > b && grain_row_[order_[m - 1]] > grain_row_[v]; --m) order_[m] = order_[m - 1];
+      order_[m] = v;
+    }
+    for (std::uint32_t k = b; k < e; ++k) {
+      if (k == b || grain_row_[order_[k]] != grain_row_[order_[k - 1]]) {
+        cell_row_.push_back(grain_row_[order_[k]]);
+        cell_begin_.push_back(k);
+      }
+    }
+    column_cells_[c + 1] = static_cast<std::uint32_t>(cell_row_.size());
+  }
+  cell_begin_.push_back(static_cast<std::uint32_t>(n));  // the end of the last cell
 
-  // 3. Half list: for each grain, the grains of higher index in the 3x3 block of cells.
+  // 3. Half list: for each grain, the grains of higher index in the 3x3 block of cells: in each of
+  //    the three columns, the cells of rows iz-1..iz+1 are consecutive in column_cells_.
   std::swap(start_, old_start_);
   std::swap(partner_, old_partner_);
   old_history_.swap(history);
@@ -145,18 +135,18 @@ void NeighborList::build(const Grains& g, std::vector<real>& history) {
   partner_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     start_[i] = static_cast<std::uint32_t>(partner_.size());
-    const std::int64_t ix = cell_ix(g.x[i]), iz = cell_iz(g.z[i]);
+    const std::int64_t ix = grain_column_[i], iz = grain_row_[i];
     const real xi = g.x[i], zi = g.z[i], ri = g.radius[i];
     const bool fixed_i = g.fixed[i] != 0;
-    for (std::int64_t dz = -1; dz <= 1; ++dz) {
-      for (std::int64_t dx = -1; dx <= 1; ++dx) {
-        std::int64_t cx = ix + dx;
-        if (cx < 0) cx += ncx_;
-        if (cx >= ncx_) cx -= ncx_;
-        const std::int64_t s = find((iz + dz) * ncx_ + cx);
-        if (s < 0) continue;
-        const std::uint32_t b = cell_begin_[s], e = b + cell_count_[s];
-        for (std::uint32_t k = b; k < e; ++k) {
+    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      std::int64_t cx = ix + dx;
+      if (cx < 0) cx += ncx_;
+      if (cx >= ncx_) cx -= ncx_;
+      const std::int64_t* rows = cell_row_.data();
+      const std::uint32_t cb = column_cells_[static_cast<std::size_t>(cx)], ce = column_cells_[static_cast<std::size_t>(cx) + 1];
+      std::uint32_t c = static_cast<std::uint32_t>(std::lower_bound(rows + cb, rows + ce, iz - 1) - rows);
+      for (; c < ce && rows[c] <= iz + 1; ++c) {
+        for (std::uint32_t k = cell_begin_[c]; k < cell_begin_[c + 1]; ++k) {
           const std::uint32_t j = order_[k];
           if (j <= i) continue;
           if (fixed_i && g.fixed[j]) continue;  // glued grains never interact with each other
@@ -202,7 +192,8 @@ bool NeighborList::needs_rebuild(const Grains& g) const {
 
 std::size_t NeighborList::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(keys_) + bytes(cell_count_) + bytes(cell_begin_) + bytes(grain_slot_) + bytes(order_) + bytes(sort_key_) +
+  return bytes(column_begin_) + bytes(column_cells_) + bytes(cell_row_) + bytes(cell_begin_) + bytes(grain_column_) +
+         bytes(grain_row_) + bytes(order_) + bytes(sort_key_) +
          bytes(fill_) + bytes(start_) + bytes(partner_) + bytes(old_start_) + bytes(old_partner_) +
          bytes(old_history_) + bytes(x0_) + bytes(z0_);
 }

@@ -1,9 +1,11 @@
-// Verlet neighbour list built from a hashed cell grid.
+// Verlet neighbour list built from a cell grid.
 //
-// Cells are squares of side >= 2 r_max + skin in the x-z plane, periodic in x. Only occupied cells
-// exist: a grain's cell is found in an open-addressing hash table sized to the number of grains,
-// so time and memory are O(N) whatever the height of the box (the tall, mostly empty box of the
-// paper costs nothing per empty cell). The list is a half list in CSR form: each pair once, stored
+// Cells are squares of side >= 2 r_max + skin in the x-z plane, periodic in x. The grid is stored
+// column by column: for each column along x, its occupied cells in increasing height, so time and
+// memory are O(N + number of columns) whatever the height of the box (the tall, mostly empty box
+// of the paper costs nothing per empty cell above the bed), and a grain's neighbour cells are
+// found by a short binary search in three columns that, with the grains sorted by cell, are hot
+// in the cache (a hash table of the cells cost a cache miss per lookup: docs/performance.md). The list is a half list in CSR form: each pair once, stored
 // under the grain of lower index, the partners of each grain sorted by index so that the contact
 // history can be carried across rebuilds by a linear merge. Pairs of two fixed grains are left out.
 #pragma once
@@ -51,18 +53,15 @@ class NeighborList {
   std::size_t memory_bytes() const;
 
  private:
-  std::uint32_t find_or_insert(std::int64_t key);
-  std::int64_t find(std::int64_t key) const;  // slot or -1
-
   real lx_ = 0, skin_ = 0, cell_ = 0, cell_x_ = 0;
   std::int64_t ncx_ = 0;
   real max_radius_ = 0;
-  // Hash table of occupied cells: key, then [cell_begin, cell_begin + cell_count) in order_.
-  std::vector<std::int64_t> keys_;
-  std::vector<std::uint32_t> cell_count_, cell_begin_;
-  std::vector<std::uint32_t> grain_slot_, order_, fill_;
+  // The cell grid, column by column along x: the grains of column c are order_[column_begin_[c]
+  // .. column_begin_[c+1]) sorted by row; its occupied cells are column_cells_[c] ..
+  // column_cells_[c+1], each with its row and its first grain in order_ (cell_begin_).
+  std::vector<std::uint32_t> column_begin_, column_cells_, cell_begin_, grain_column_, order_, fill_;
+  std::vector<std::int64_t> cell_row_, grain_row_;
   std::vector<std::uint64_t> sort_key_;
-  std::uint64_t mask_ = 0;
   // CSR half list, and the previous one for the history merge.
   std::vector<std::uint32_t> start_, partner_, old_start_, old_partner_;
   std::vector<real> old_history_;
