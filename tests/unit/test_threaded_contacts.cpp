@@ -2,6 +2,7 @@
 // determinism for a fixed thread count. Runs with any OpenMP; without it, threads are 1 anyway.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -12,6 +13,7 @@
 #include "ripples/dem/contacts.hpp"
 #include "ripples/neighbor/neighbor_list.hpp"
 #include "ripples/physics/contact_law.hpp"
+#include "ripples/sim/simulation.hpp"
 
 using namespace ripples;
 
@@ -127,3 +129,44 @@ TEST(PairContacts, ApplyTheLawToBothGrainsWithTheirOwnLeverArms) {
   EXPECT_NEAR(g.torque[1], (rj * nz) * (-fx) - (rj * nx) * (-fz), 1e-12);
   EXPECT_NEAR(history[0], f.xi, 1e-15);
 }
+
+#ifdef _OPENMP
+// The fluid forces (Wind::apply_forces) on a thread team: each grain's force is computed by one
+// thread from the same state, so it is bitwise the serial one; the per-cell sums that feed the
+// fluid solve add the threads' bins in another order, round-off only. ThreadSanitizer runs this.
+TEST(ThreadedWind, FluidForcesAndTheirSumsMatchSerial) {
+  auto one_step = [](int threads) {
+    // The dense bed (up to z ~ 29 d) and 2,000 grains in the wind above it.
+    Grains g = dense_grains();
+    for (int k = 0; k < 2000; ++k) g.add(1, 0.5 + (k % 400) * 0.95, 32 + 2.0 * (k / 400), 3, 0.5);
+    SimParams p;
+    p.lx = 380;
+    p.height = 300;
+    p.dt = 1e-3;
+    Simulation sim(g, p);
+    sim.enable_wind(WindConfig{}, 0.6, 29);
+    omp_set_num_threads(threads);
+    sim.step();
+    omp_set_num_threads(1);
+    return std::pair{sim.grains(), sim.wind()->measured_tau_p()};
+  };
+  const auto [g1, tau1] = one_step(1);
+  const auto [g2, tau2] = one_step(2);
+  ASSERT_GE(static_cast<long>(g1.size()), kParallelMinGrains);
+  real worst = 0, scale = 0;
+  for (std::size_t i = 0; i < g1.size(); ++i) {
+    worst = std::max({worst, std::fabs(g1.fx[i] - g2.fx[i]), std::fabs(g1.fz[i] - g2.fz[i])});
+    scale = std::max({scale, std::fabs(g1.fx[i]), std::fabs(g1.fz[i])});
+  }
+  // The contact sums differ in order between 1 and 2 threads (1e-12 of the largest force, as above).
+  EXPECT_LT(worst, 1e-12 * scale);
+  ASSERT_EQ(tau1.size(), tau2.size());
+  real tau_worst = 0, tau_scale = 0;
+  for (std::size_t k = 0; k < tau1.size(); ++k) {
+    tau_worst = std::max(tau_worst, std::fabs(tau1[k] - tau2[k]));
+    tau_scale = std::max(tau_scale, std::fabs(tau1[k]));
+  }
+  EXPECT_GT(tau_scale, 0);  // the grains do feel the wind
+  EXPECT_LT(tau_worst, 1e-12 * tau_scale);
+}
+#endif

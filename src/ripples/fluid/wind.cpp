@@ -1,5 +1,9 @@
 #include "ripples/fluid/wind.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -218,13 +222,58 @@ Force2 Wind::fluid_force(const Grains& g, std::size_t i, real* slope, real* inte
 
 void Wind::apply_forces(Grains& g) {
   const std::size_t n = g.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (g.fixed[i]) continue;
-    const Force2 f =
-        fluid_force(g, i, slope_sum_.data(), intercept_sum_.data(), volume_sum_.data(), applied_sum_.data());
-    g.fx[i] += f.x;
-    g.fz[i] += f.z;
+#ifdef _OPENMP
+  const int nt = omp_in_parallel() ? 1 : omp_get_max_threads();
+#else
+  const int nt = 1;
+#endif
+  if (nt == 1 || static_cast<long>(n) < kParallelMinGrains) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (g.fixed[i]) continue;
+      const Force2 f =
+          fluid_force(g, i, slope_sum_.data(), intercept_sum_.data(), volume_sum_.data(), applied_sum_.data());
+      g.fx[i] += f.x;
+      g.fz[i] += f.z;
+    }
   }
+#ifdef _OPENMP
+  else {
+    // One contiguous block of grains per thread; thread 0 bins into the shared sums, the others
+    // into their own bins, added in thread order after the loop.
+    const std::size_t cells = slope_sum_.size();
+    if (thread_bins_.size() < 4 * cells * static_cast<std::size_t>(nt - 1))
+      thread_bins_.assign(4 * cells * static_cast<std::size_t>(nt - 1), 0);
+#pragma omp parallel num_threads(nt)
+    {
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      const auto team = static_cast<std::size_t>(omp_get_num_threads());
+      real *slope = slope_sum_.data(), *intercept = intercept_sum_.data(), *volume = volume_sum_.data(),
+           *applied = applied_sum_.data();
+      if (t > 0) {
+        slope = thread_bins_.data() + 4 * cells * (t - 1);
+        intercept = slope + cells, volume = intercept + cells, applied = volume + cells;
+        std::fill(slope, slope + 4 * cells, real(0));
+      }
+      for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) {
+        if (g.fixed[i]) continue;
+        const Force2 f = fluid_force(g, i, slope, intercept, volume, applied);
+        g.fx[i] += f.x;
+        g.fz[i] += f.z;
+      }
+#pragma omp barrier
+#pragma omp master
+      for (std::size_t u = 1; u < team; ++u) {
+        const real* b = thread_bins_.data() + 4 * cells * (u - 1);
+        for (std::size_t k = 0; k < cells; ++k) {
+          slope_sum_[k] += b[k];
+          intercept_sum_[k] += b[cells + k];
+          volume_sum_[k] += b[2 * cells + k];
+          applied_sum_[k] += b[3 * cells + k];
+        }
+      }
+    }
+  }
+#endif
   ++steps_since_solve_;
   ++applied_steps_;
 }

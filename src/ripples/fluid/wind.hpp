@@ -117,6 +117,9 @@ class Wind {
   std::uint64_t applied_steps_ = 0;
   std::vector<real> column_volume_, bed_now_, bed_z_;
   std::uint64_t steps_since_solve_ = 0, solves_ = 0, shots_ = 0;
+  // Threaded apply_forces: the per-cell sums of threads 1.. (slope, intercept, volume, applied for
+  // each, 4 x cells per thread), added to the shared sums in thread order (deterministic).
+  std::vector<real> thread_bins_;
 };
 
 }  // namespace ripples
