@@ -10,6 +10,12 @@ option(RIPPLES_NATIVE "Tune for the build machine (-march=native)" OFF)
 # Sanitizers on every target, compile and link: "address,undefined" or "thread" (docs/reliability.md).
 set(RIPPLES_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty")
 option(RIPPLES_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+# real = float instead of double everywhere (the float-against-double measurement of
+# docs/performance.md; not a supported configuration).
+option(RIPPLES_SINGLE_PRECISION "Build with real = float (measurement only)" OFF)
+if(RIPPLES_SINGLE_PRECISION)
+  add_compile_definitions(RIPPLES_SINGLE_PRECISION)
+endif()
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

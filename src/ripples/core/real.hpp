@@ -8,9 +8,14 @@
 #endif
 
 namespace ripples {
-// One alias for the floating type (STYLE.md). Double until float is shown to keep every physics
-// test passing (issue 6).
+// One alias for the floating type (STYLE.md). Double: float was measured and is not used
+// (docs/performance.md, "Float against double"); -DRIPPLES_SINGLE_PRECISION=ON builds the float
+// variant for that measurement only.
+#ifdef RIPPLES_SINGLE_PRECISION
+using real = float;
+#else
 using real = double;
+#endif
 
 // Below this many grains the threaded loops run serially: a thread team costs more than it saves,
 // and on a loaded machine spinning threads slow small runs (and the test suite) down many times.

@@ -414,6 +414,7 @@ std::vector<T> read_vector(const File& f, const std::string& name) {
   template void append_row<T>(const File&, hid_t, const std::string&, const T*);                   \
   template std::vector<T> read_vector<T>(const File&, const std::string&);
 RIPPLES_H5_INSTANTIATE(double)
+RIPPLES_H5_INSTANTIATE(float)  // the RIPPLES_SINGLE_PRECISION build
 RIPPLES_H5_INSTANTIATE(std::uint64_t)
 RIPPLES_H5_INSTANTIATE(std::uint8_t)
 #undef RIPPLES_H5_INSTANTIATE

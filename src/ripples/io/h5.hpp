@@ -89,9 +89,10 @@ class File {
 // Memory type and HDF5 type class of the element types we store.
 template <class T>
 hid_t native_type() {
-  static_assert(std::is_same_v<T, double> || std::is_same_v<T, std::uint64_t> ||
+  static_assert(std::is_same_v<T, double> || std::is_same_v<T, float> || std::is_same_v<T, std::uint64_t> ||
                 std::is_same_v<T, std::uint8_t>);
   if constexpr (std::is_same_v<T, double>) return H5T_NATIVE_DOUBLE;
+  if constexpr (std::is_same_v<T, float>) return H5T_NATIVE_FLOAT;  // RIPPLES_SINGLE_PRECISION
   if constexpr (std::is_same_v<T, std::uint64_t>) return H5T_NATIVE_UINT64;
   if constexpr (std::is_same_v<T, std::uint8_t>) return H5T_NATIVE_UINT8;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <cstring>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -29,16 +30,17 @@ std::optional<Fault> find_non_finite(const Grains& g) {
   // One pass over each array with no branch in the loop (it vectorises); the grain is looked for
   // only when an array holds a non-finite value: NaN and Inf are the doubles whose exponent bits
   // are all set.
-  constexpr std::uint64_t kExponent = 0x7ff0000000000000ull;
-  static_assert(sizeof(real) == sizeof(std::uint64_t));
+  using Bits = std::conditional_t<sizeof(real) == 8, std::uint64_t, std::uint32_t>;
+  constexpr Bits kExponent = sizeof(real) == 8 ? Bits(0x7ff0000000000000ull) : Bits(0x7f800000u);
+  static_assert(sizeof(real) == sizeof(Bits));
   for (const auto& [name, v] : arrays) {
     const real* p = v->data();
     const std::size_t n = v->size();
-    std::uint64_t bad = 0;
+    Bits bad = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      std::uint64_t bits;
+      Bits bits;
       std::memcpy(&bits, p + i, sizeof bits);
-      bad |= static_cast<std::uint64_t>((bits & kExponent) == kExponent);
+      bad |= static_cast<Bits>((bits & kExponent) == kExponent);
     }
     if (!bad) continue;
     for (std::size_t i = 0; i < n; ++i)
