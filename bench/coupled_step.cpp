@@ -38,6 +38,7 @@
 #include "ripples/setup/bed.hpp"
 #include "ripples/sim/run.hpp"
 #include "ripples/sim/simulation.hpp"
+#include "ripples/sim/transport_output.hpp"
 
 using namespace ripples;
 using Clock = std::chrono::steady_clock;
@@ -164,16 +165,7 @@ int main(int argc, char** argv) {
     if (!state_path.empty()) save_bed(state_path, sim->grains(), info, sim->springs());
   }
   const Wind& wind = *sim->wind();
-  TransportDiagnosticsParams dp;  // the run's diagnostics (sim/transport_output.cpp's defaults)
-  dp.lx = lx;
-  dp.phi_b = measure.phi_b;
-  dp.dz = cfg.diagnostics.dz;
-  dp.z_max = std::min<real>(cfg.domain.height, measure.surface + 200);
-  dp.level_min = measure.surface + cfg.diagnostics.level_min;
-  dp.level_step = cfg.diagnostics.level_step;
-  dp.levels = static_cast<std::size_t>(std::floor((cfg.diagnostics.level_max - cfg.diagnostics.level_min) /
-                                                  cfg.diagnostics.level_step + 1e-9)) + 1;
-  dp.reptation_height = cfg.diagnostics.reptation_height;
+  const TransportDiagnosticsParams dp = make_diagnostics_params(cfg, measure.phi_b, measure.surface);  // as a run
   TransportDiagnostics diag(dp, sim->grains());
   const std::uint64_t every = cfg.diagnostics.every;
   fmt::print("[{}] {} grains ({} free), L_x = {} d, {} fluid nodes, dt = {:.3g}, {} thread(s), u_* = {}, "

@@ -19,10 +19,10 @@
 namespace ripples {
 
 namespace {
-
 constexpr real kProfileAbove = 200;  // [d] the profiles reach this far above the initial bed surface
+}  // namespace
 
-TransportDiagnosticsParams make_params(const Config& cfg, real phi_b, real bed_surface) {
+TransportDiagnosticsParams make_diagnostics_params(const Config& cfg, real phi_b, real bed_surface) {
   const DiagnosticsConfig& d = cfg.diagnostics;
   TransportDiagnosticsParams p;
   p.lx = cfg.domain.lx;
@@ -36,6 +36,8 @@ TransportDiagnosticsParams make_params(const Config& cfg, real phi_b, real bed_s
   p.x_bin = d.x_bin;
   return p;
 }
+
+namespace {
 
 // Mean and error of column j of the blocks' vectors `field`.
 template <class Get>
@@ -417,7 +419,7 @@ TransportRecorder::TransportRecorder(const Config& cfg, Simulation& sim, RunOutp
                                      std::uint64_t expected_samples)
     : cfg_(cfg),
       out_(out),
-      diag_(make_params(cfg, sim.wind()->phi_b(), bed_surface), sim.grains()),
+      diag_(make_diagnostics_params(cfg, sim.wind()->phi_b(), bed_surface), sim.grains()),
       every_(cfg.diagnostics.every),
       t_last_(sim.time()),
       block_start_(sim.time()) {

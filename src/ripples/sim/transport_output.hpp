@@ -75,6 +75,10 @@ struct TransportSummary {
   GrowthSplit split;  // mode 0: none (no bed mode, or fewer than 3 blocks from output.average_start)
 };
 
+// The diagnostics' parameters of a run ([diagnostics] of cfg; the hop levels and profiles from the
+// initial bed surface).
+TransportDiagnosticsParams make_diagnostics_params(const Config& cfg, real phi_b, real bed_surface);
+
 class TransportRecorder {
  public:
   // bed_surface: the initial bed surface [d], the origin of the hop levels.
