@@ -144,7 +144,10 @@ TEST(ThreadedWind, FluidForcesAndTheirSumsMatchSerial) {
     p.height = 300;
     p.dt = 1e-3;
     Simulation sim(g, p);
-    sim.enable_wind(WindConfig{}, 0.6, 29);
+    // The column starts 1.5 d below the given surface, 31 d: above the dense bed (whose jittered,
+    // overlapping lattice is no bed the coupled solve is meant for), so the wind drags the 2,000
+    // grains above it only.
+    sim.enable_wind(WindConfig{}, 0.6, 31);
     omp_set_num_threads(threads);
     sim.step();
     omp_set_num_threads(1);
