@@ -50,8 +50,8 @@ struct TimeConfig {
 
 struct NeighborConfig {
   // [d] Verlet skin. 0.5 rather than LAMMPS' usual 0.2: in transport the fastest saltating grains
-  // (tens of sqrt(g d) high up) force a rebuild every 3 steps at 0.2 and every 8 at 0.5, and the
-  // longer list costs the settled bed nothing measurable (docs/performance.md).
+  // (tens of sqrt(g d) high up) force a rebuild every 3 steps at 0.2 and every 8 at 0.5 (the
+  // coupled step 1.3x faster); the longer list costs a bed at rest 11-16 % (docs/performance.md).
   real skin = 0.5;
   // Re-sort the grains by cell every this many steps (at the next neighbour build); 0: never.
   std::uint64_t sort_every = 1000;
