@@ -35,6 +35,18 @@ Grains lattice(std::size_t n, std::uint64_t seed = 5) {
   return g;
 }
 
+// A lattice of n grains in its box, with its neighbour list built (skin 0.2 d, as bed45k).
+struct Packing {
+  explicit Packing(std::size_t n) : lx(box_length(n)), g(lattice(n)) {
+    nl.configure(lx, 0.2, 0.6);
+    nl.build(g, history);
+  }
+  real lx;
+  Grains g;
+  NeighborList nl;
+  std::vector<real> history;
+};
+
 void set_threads([[maybe_unused]] int t) {
 #ifdef _OPENMP
   omp_set_num_threads(t);
@@ -71,37 +83,27 @@ BENCHMARK(BM_ContactLaw);
 // compute_pair_contacts over the half list: range(0) grains, range(1) threads. Items: pairs.
 void BM_PairContacts(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  const real lx = box_length(n);
-  Grains g = lattice(n);
-  NeighborList nl;
-  nl.configure(lx, 0.2, 0.6);
-  std::vector<real> history;
-  nl.build(g, history);
+  Packing pk(n);
   ContactWorkspace ws;
   const ContactParams p;
   set_threads(static_cast<int>(state.range(1)));
   for (auto _ : state) {
-    const ContactStats st = compute_pair_contacts(g, nl, history, p, lx, 1e-3, ws);
+    const ContactStats st = compute_pair_contacts(pk.g, pk.nl, pk.history, p, pk.lx, 1e-3, ws);
     benchmark::DoNotOptimize(st);
   }
   set_threads(1);
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * nl.pair_count()));
-  state.counters["pairs_per_grain"] = static_cast<double>(nl.pair_count()) / static_cast<double>(n);
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * pk.nl.pair_count()));
+  state.counters["pairs_per_grain"] = static_cast<double>(pk.nl.pair_count()) / static_cast<double>(n);
 }
 BENCHMARK(BM_PairContacts)->ArgsProduct({{2000, 45000, 450000}, {1, 2}})->UseRealTime()->Unit(benchmark::kMicrosecond);
 
-// NeighborList::build from scratch (cell hash, buckets, half list, history merge). Items: grains.
+// NeighborList::build from scratch (cell grid, half list, history merge). Items: grains.
 void BM_NeighborBuild(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  const real lx = box_length(n);
-  const Grains g = lattice(n);
-  NeighborList nl;
-  nl.configure(lx, 0.2, 0.6);
-  std::vector<real> history;
-  nl.build(g, history);
+  Packing pk(n);
   for (auto _ : state) {
-    nl.build(g, history);
-    benchmark::DoNotOptimize(history.data());
+    pk.nl.build(pk.g, pk.history);
+    benchmark::DoNotOptimize(pk.history.data());
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
 }
@@ -111,20 +113,15 @@ BENCHMARK(BM_NeighborBuild)->Arg(2000)->Arg(45000)->Arg(450000)->Unit(benchmark:
 // (what Simulation does every neighbor.sort_every steps). Items: grains.
 void BM_SpatialSort(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  const real lx = box_length(n);
-  Grains g = lattice(n);
-  NeighborList nl;
-  nl.configure(lx, 0.2, 0.6);
-  std::vector<real> history;
-  nl.build(g, history);
+  Packing pk(n);
   std::vector<std::uint32_t> order, new_index(n);
   Grains::Scratch scratch;
   for (auto _ : state) {
-    nl.spatial_order(g, order);
+    pk.nl.spatial_order(pk.g, order);
     for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
-    nl.renumber(new_index, history);
-    g.reorder(order, scratch);
-    nl.build(g, history);
+    pk.nl.renumber(new_index, pk.history);
+    pk.g.reorder(order, scratch);
+    pk.nl.build(pk.g, pk.history);
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
 }

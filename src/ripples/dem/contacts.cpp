@@ -3,11 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "ripples/core/box.hpp"
+#include "ripples/core/threads.hpp"
 
 namespace ripples {
 
@@ -95,15 +92,6 @@ ContactStats pair_block(std::size_t begin, std::size_t end, std::size_t owned, c
   return st;
 }
 
-// Threads available to a new team here: 1 inside a parallel region (no nesting).
-int thread_count() {
-#ifdef _OPENMP
-  return omp_in_parallel() ? 1 : omp_get_max_threads();
-#else
-  return 1;
-#endif
-}
-
 }  // namespace
 
 void ContactWorkspace::resize(std::size_t threads) {
@@ -114,10 +102,10 @@ void ContactWorkspace::resize(std::size_t threads) {
 ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vector<real>& history,
                                    const ContactParams& p, real lx, real dt, ContactWorkspace& ws) {
   const std::size_t n = g.size();
-  const int nt = thread_count();
+  const int nt = team_size_for(n);
   const bool log = ws.collision_speed >= 0;
   const Arrays a = arrays(g, nl, history);
-  if (nt == 1 || static_cast<long>(n) < kParallelMinGrains) {
+  if (nt == 1) {
     if (log && ws.collisions.empty()) ws.collisions.resize(1);
     return pair_block(0, n, n, a, p, lx, dt, log ? &ws.collisions[0] : nullptr, ws.collision_speed, nullptr);
   }
@@ -136,8 +124,7 @@ ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vecto
     // sorted by cell) and writes the loads of its own grains only. A pair whose partner lies in
     // a later block is set aside, and those few pairs are done after the barrier by one thread,
     // in the order of the blocks: no buffers to sum, no atomics, deterministic for a given team.
-    const std::size_t begin = n * static_cast<std::size_t>(t) / team,
-                      end = n * (static_cast<std::size_t>(t) + 1) / team;
+    const auto [begin, end] = grain_block(n, static_cast<std::size_t>(t), static_cast<std::size_t>(team));
     std::vector<ForeignPair>& foreign = ws.foreign[static_cast<std::size_t>(t)];
     foreign.clear();
     std::vector<real>* clog = log ? &ws.collisions[static_cast<std::size_t>(t)] : nullptr;

@@ -1,15 +1,12 @@
 #include "ripples/fluid/wind.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
+#include "ripples/core/threads.hpp"
 #include "ripples/io/checkpoint.hpp"
 #include "ripples/physics/bed_elevation.hpp"
 #include "ripples/physics/coupled_column.hpp"
@@ -222,31 +219,32 @@ Force2 Wind::fluid_force(const Grains& g, std::size_t i, real* slope, real* inte
 
 void Wind::apply_forces(Grains& g) {
   const std::size_t n = g.size();
-#ifdef _OPENMP
-  const int nt = omp_in_parallel() ? 1 : omp_get_max_threads();
-#else
-  const int nt = 1;
-#endif
-  if (nt == 1 || static_cast<long>(n) < kParallelMinGrains) {
-    for (std::size_t i = 0; i < n; ++i) {
+  // Grains [begin, end), their linearised drag binned into the given cell sums.
+  auto block = [&](std::size_t begin, std::size_t end, real* slope, real* intercept, real* volume, real* applied) {
+    for (std::size_t i = begin; i < end; ++i) {
       if (g.fixed[i]) continue;
-      const Force2 f =
-          fluid_force(g, i, slope_sum_.data(), intercept_sum_.data(), volume_sum_.data(), applied_sum_.data());
+      const Force2 f = fluid_force(g, i, slope, intercept, volume, applied);
       g.fx[i] += f.x;
       g.fz[i] += f.z;
     }
-  }
-#ifdef _OPENMP
-  else {
-    // One contiguous block of grains per thread; thread 0 bins into the shared sums, the others
-    // into their own bins, added in thread order after the loop.
+  };
+  const int nt = team_size_for(n);
+  if (nt == 1) {
+    block(0, n, slope_sum_.data(), intercept_sum_.data(), volume_sum_.data(), applied_sum_.data());
+  } else {
+    // One block of grains per thread; thread 0 bins into the shared sums, the others into their
+    // own bins, added in thread order after the loop (deterministic for a given team).
     const std::size_t cells = slope_sum_.size();
     if (thread_bins_.size() < 4 * cells * static_cast<std::size_t>(nt - 1))
       thread_bins_.assign(4 * cells * static_cast<std::size_t>(nt - 1), 0);
 #pragma omp parallel num_threads(nt)
     {
+#ifdef _OPENMP
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       const auto team = static_cast<std::size_t>(omp_get_num_threads());
+#else
+      const std::size_t t = 0, team = 1;
+#endif
       real *slope = slope_sum_.data(), *intercept = intercept_sum_.data(), *volume = volume_sum_.data(),
            *applied = applied_sum_.data();
       if (t > 0) {
@@ -254,12 +252,8 @@ void Wind::apply_forces(Grains& g) {
         intercept = slope + cells, volume = intercept + cells, applied = volume + cells;
         std::fill(slope, slope + 4 * cells, real(0));
       }
-      for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) {
-        if (g.fixed[i]) continue;
-        const Force2 f = fluid_force(g, i, slope, intercept, volume, applied);
-        g.fx[i] += f.x;
-        g.fz[i] += f.z;
-      }
+      const auto [begin, end] = grain_block(n, t, team);
+      block(begin, end, slope, intercept, volume, applied);
 #pragma omp barrier
 #pragma omp master
       for (std::size_t u = 1; u < team; ++u) {
@@ -273,7 +267,6 @@ void Wind::apply_forces(Grains& g) {
       }
     }
   }
-#endif
   ++steps_since_solve_;
   ++applied_steps_;
 }

@@ -114,24 +114,25 @@ File File::open_image(const std::string& path, const std::vector<std::uint8_t>& 
   return File(id, path);
 }
 
-File File::open_write(const std::string& path) {
+namespace {
+// An existing HDF5 file opened with flags; `failure` names what could not be done.
+hid_t open_existing(const std::string& path, unsigned flags, const char* failure) {
   silence_hdf5();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) h5::fail(path, "no such file");
   if (H5Fis_hdf5(path.c_str()) <= 0) h5::fail(path, "not an HDF5 file");
-  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  if (id < 0) h5::fail(path, "cannot open HDF5 file for writing");
-  return File(id, path);
+  const hid_t id = H5Fopen(path.c_str(), flags, H5P_DEFAULT);
+  if (id < 0) h5::fail(path, failure);
+  return id;
+}
+}  // namespace
+
+File File::open_write(const std::string& path) {
+  return File(open_existing(path, H5F_ACC_RDWR, "cannot open HDF5 file for writing"), path);
 }
 
 File File::open_read(const std::string& path) {
-  silence_hdf5();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) h5::fail(path, "no such file");
-  if (H5Fis_hdf5(path.c_str()) <= 0) h5::fail(path, "not an HDF5 file");
-  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (id < 0) h5::fail(path, "cannot open HDF5 file");
-  return File(id, path);
+  return File(open_existing(path, H5F_ACC_RDONLY, "cannot open HDF5 file"), path);
 }
 
 void File::fail(const std::string& what) const {

@@ -17,15 +17,17 @@ void NeighborList::configure(real lx, real skin, real max_radius) {
   if (ncx_ < 3)
     throw std::invalid_argument("neighbour grid: the box length must hold at least 3 cells");
   cell_x_ = lx / static_cast<real>(ncx_);
+  inv_cell_x_ = 1 / cell_x_;
+  inv_cell_ = 1 / cell_;
   x0_.clear();
 }
 
 std::int64_t NeighborList::cell_column(real x) const {
-  const auto ix = static_cast<std::int64_t>(x * (1 / cell_x_));
+  const auto ix = static_cast<std::int64_t>(x * inv_cell_x_);
   return std::clamp<std::int64_t>(ix, 0, ncx_ - 1);
 }
 
-std::int64_t NeighborList::cell_row(real z) const { return static_cast<std::int64_t>(std::floor(z * (1 / cell_))); }
+std::int64_t NeighborList::cell_row(real z) const { return static_cast<std::int64_t>(std::floor(z * inv_cell_)); }
 
 void NeighborList::spatial_order(const Grains& g, std::vector<std::uint32_t>& order) {
   const std::size_t n = g.size();

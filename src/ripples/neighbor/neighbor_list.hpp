@@ -49,11 +49,15 @@ class NeighborList {
   std::size_t pair_count() const { return partner_.size(); }
   std::uint64_t build_count() const { return builds_; }
   real cell_size() const { return cell_; }
+  // The positions of the last build (the list is a function of them, the radii and the fixed
+  // flags: a checkpoint saves them to rebuild the same list). Empty before the first build.
+  const std::vector<real>& reference_x() const { return x0_; }
+  const std::vector<real>& reference_z() const { return z0_; }
   // Heap memory held by the list and its cell table.
   std::size_t memory_bytes() const;
 
  private:
-  real lx_ = 0, skin_ = 0, cell_ = 0, cell_x_ = 0;
+  real lx_ = 0, skin_ = 0, cell_ = 0, cell_x_ = 0, inv_cell_ = 0, inv_cell_x_ = 0;
   std::int64_t ncx_ = 0;
   real max_radius_ = 0;
   // The cell grid, column by column along x: the grains of column c are order_[column_begin_[c]

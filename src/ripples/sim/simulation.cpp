@@ -53,8 +53,6 @@ Simulation::Simulation(Grains grains, const SimParams& params, const ContactSpri
 void Simulation::rebuild_neighbors(bool sort) {
   if (sort || (p_.sort_every > 0 && (sorts_ == 0 || steps_ - last_sort_step_ >= p_.sort_every))) reorder_grains();
   nl_.build(g_, history_);
-  ref_x_.assign(g_.x.begin(), g_.x.end());  // within capacity after the first build: no allocation
-  ref_z_.assign(g_.z.begin(), g_.z.end());
 }
 
 void Simulation::reorder_grains() {
@@ -106,8 +104,8 @@ void Simulation::save_state(StateOut& s) const {
     grains.put(name, std::span<const T>(v));
   });
   StateOut contacts = s.group("contacts");
-  contacts.put("reference_x", std::span<const real>(ref_x_));
-  contacts.put("reference_z", std::span<const real>(ref_z_));
+  contacts.put("reference_x", std::span<const real>(nl_.reference_x()));
+  contacts.put("reference_z", std::span<const real>(nl_.reference_z()));
   contacts.put("history", std::span<const real>(history_));
   contacts.put("wall_history", std::span<const real>(wall_history_));
   contacts.put("collisions", workspace_.collisions);
@@ -139,15 +137,13 @@ Simulation::Simulation(const StateIn& s, const SimParams& params, const WindConf
   // list (the build is a function of the positions, radii and fixed flags), and it will be
   // rebuilt at the same step as the saved one would have been.
   const StateIn contacts = s.group("contacts");
-  contacts.get("reference_x", ref_x_, n);
-  contacts.get("reference_z", ref_z_, n);
   real rmax = 0.5;
   for (real r : g_.radius) rmax = std::max(rmax, r);
   nl_.configure(p_.lx, p_.skin, rmax);
   {
     Grains at_build = g_;
-    at_build.x = ref_x_;
-    at_build.z = ref_z_;
+    contacts.get("reference_x", at_build.x, n);
+    contacts.get("reference_z", at_build.z, n);
     nl_.build(at_build, history_);
   }
   contacts.get("history", history_, nl_.pair_count());
@@ -224,52 +220,44 @@ void Simulation::enable_wind(const WindConfig& cfg, real phi_b, real bed_surface
 }
 
 void Simulation::step() {
-  const real half = real(0.5) * p_.dt;
-  if (timing_) {
-    timed_step();
+  if (!timing_) {
+    advance([](double PhaseTimes::*) {});
     return;
   }
-  kick(g_, half);
-  drift(g_, p_.dt, p_.lx, p_.height);
-  if (nl_.needs_rebuild(g_)) rebuild_neighbors();
-  compute_forces(p_.dt);
-  kick(g_, half);
-  time_ += p_.dt;
-  ++steps_;
-  if (wind_) wind_->end_step(g_, time_);
+  using Clock = std::chrono::steady_clock;
+  advance([this, last = Clock::now()](double PhaseTimes::*phase) mutable {
+    const auto now = Clock::now();
+    phases_.*phase += std::chrono::duration<double>(now - last).count();
+    last = now;
+  });
 }
 
-// The same step as step(), with the clock read between the phases.
-void Simulation::timed_step() {
-  using Clock = std::chrono::steady_clock;
-  auto lap = [last = Clock::now()](double& into) mutable {
-    const auto now = Clock::now();
-    into += std::chrono::duration<double>(now - last).count();
-    last = now;
-  };
+// One step; lap(phase) after each phase (a no-op unless phases are timed).
+template <class Lap>
+void Simulation::advance(Lap&& lap) {
   const real half = real(0.5) * p_.dt;
   kick(g_, half);
   drift(g_, p_.dt, p_.lx, p_.height);
-  lap(phases_.integrate);
+  lap(&PhaseTimes::integrate);
   if (nl_.needs_rebuild(g_)) rebuild_neighbors();
-  lap(phases_.neighbor);
+  lap(&PhaseTimes::neighbor);
   contact_forces(p_.dt);
-  lap(phases_.contacts);
+  lap(&PhaseTimes::contacts);
   if (wind_) wind_->apply_forces(g_);
-  lap(phases_.fluid_forces);
+  lap(&PhaseTimes::fluid_forces);
   kick(g_, half);
   time_ += p_.dt;
   ++steps_;
-  lap(phases_.integrate);
+  lap(&PhaseTimes::integrate);
   if (wind_) wind_->end_step(g_, time_);
-  lap(phases_.fluid);
+  lap(&PhaseTimes::fluid);
 }
 
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   std::size_t b = 0;
   for (const auto* v : {&g_.x, &g_.z, &g_.vx, &g_.vz, &g_.omega, &g_.fx, &g_.fz, &g_.torque, &g_.radius, &g_.inv_mass,
-                        &g_.inv_inertia, &history_, &wall_history_, &ref_x_, &ref_z_, &scratch_.r})
+                        &g_.inv_inertia, &history_, &wall_history_, &scratch_.r})
     b += bytes(*v);
   b += bytes(g_.fixed) + bytes(g_.id) + bytes(order_) + bytes(new_index_) + bytes(scratch_.u8) + bytes(scratch_.u64);
   for (const auto& f : workspace_.foreign) b += bytes(f);

@@ -132,8 +132,9 @@ class Simulation {
  private:
   void compute_forces(real spring_dt);  // contact_forces, then the fluid forces
   void contact_forces(real spring_dt);  // gravity, grain-grain and floor contacts
-  void timed_step();
-  // The list, and its reference positions for save_state; re-sorts first if sort or if due.
+  template <class Lap>
+  void advance(Lap&& lap);  // the step, with lap(&PhaseTimes::phase) after each phase
+  // The list (its reference positions are what save_state saves); re-sorts first if sort or if due.
   void rebuild_neighbors(bool sort = false);
   void reorder_grains();  // the sort itself: grains, history, wall springs, listeners
   real kinetic_energy_of(std::size_t i) const;  // free grain i, translation and rotation
@@ -144,7 +145,6 @@ class Simulation {
   NeighborList nl_;
   std::vector<real> history_;       // tangential springs of the pairs in nl_
   std::vector<real> wall_history_;  // tangential springs with the floor wall, one per grain
-  std::vector<real> ref_x_, ref_z_;  // positions at the last build of nl_ (as nl_ holds them)
   std::unique_ptr<Wind> wind_;     // null: no fluid
   ContactWorkspace workspace_;     // per-thread force buffers, reused every step
   ContactStats stats_;
