@@ -7,7 +7,7 @@ ripples=$1 data=$2
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 export OMP_NUM_THREADS=1
 "$ripples" bed "$data/cli/small_bed.toml" -o "$work/bed.h5" > "$work/log" 2>&1 || { cat "$work/log"; exit 1; }
-sed 's/^duration = 20/duration = 5\ndt = 0.02/' "$data/cli/restart_case.toml" > "$work/case.toml"
+sed 's/^duration = .*/duration = 5\ndt = 0.02/' "$data/cli/restart_case.toml" > "$work/case.toml"
 cd "$work"
 rc=0; "$ripples" run case.toml -o f > f.log 2>&1 || rc=$?
 [ "$rc" = 3 ] || { echo "exit code $rc, expected 3"; cat f.log; exit 1; }
