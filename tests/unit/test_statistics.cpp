@@ -2,6 +2,8 @@
 // an AR(1) series, the covariance of a straight-line fit, MSER on a transient.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 #include <random>
 #include <vector>
@@ -62,6 +64,109 @@ TEST(Statistics, MserRefusesADriftingSeries) {
   std::vector<real> y(4000);
   for (std::size_t t = 0; t < y.size(); ++t) y[t] = 0.01 * static_cast<real>(t) + e(rng);
   EXPECT_FALSE(mser_steady_state(y, 5).steady);
+}
+
+TEST(Statistics, DriftTestFalseAlarmRateIsTwoPercent) {
+  // White noise is steady. Each of the two tests is calibrated to call 1 % of such series
+  // drifting: over 2000 series each count is binomial(2000, 0.01), mean 20, sd 4.4, and 5..40
+  // is 3.4 sd or more either side (a wrong critical value, e.g. the normal 2.58 instead of
+  // Student's 3.17, gives ~3 % = 60; von Neumann's 5 % point 1.13 gives 100). Either test:
+  // at most 2 %, at least 1 % (they overlap): 15..70.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<real> e(0, 1);
+  std::vector<real> y(800);
+  int trend = 0, slow = 0, either = 0;
+  for (int k = 0; k < 2000; ++k) {
+    for (real& v : y) v = 2 + e(rng);
+    const Drift d = drift_test(y);
+    ASSERT_TRUE(d.tested);
+    trend += std::fabs(d.t) > kDriftStudentT;
+    slow += d.eta < kDriftVonNeumann;
+    either += d.drifting;
+  }
+  std::printf("2000 white-noise series: %d trend alarms, %d slow-variation alarms, %d either\n", trend, slow, either);
+  EXPECT_GE(trend, 5);
+  EXPECT_LE(trend, 40);
+  EXPECT_GE(slow, 5);
+  EXPECT_LE(slow, 40);
+  EXPECT_GE(either, 15);
+  EXPECT_LE(either, 70);
+}
+
+TEST(Statistics, DriftTestMeasuresALinearTrend) {
+  // y = 0.002 t + noise(1) over 4000 samples: a change of 8 over the series. The fitted change
+  // must agree with 8 within 3 of its own errors, and be called a drift.
+  std::mt19937_64 rng(13);
+  std::normal_distribution<real> e(0, 1);
+  std::vector<real> y(4000);
+  for (std::size_t t = 0; t < y.size(); ++t) y[t] = 0.002 * static_cast<real>(t) + e(rng);
+  const Drift d = drift_test(y);
+  EXPECT_TRUE(d.drifting);
+  EXPECT_NEAR(d.change, 8, 3 * d.change_error);
+  EXPECT_LT(d.change_error, 1);  // 12 blocks of 333 samples: block-mean sd 0.055, change error ~0.1
+}
+
+TEST(Statistics, DriftTestSeesARelaxationThatMserMisses) {
+  // A start-up that relaxes on a time comparable with the run (y = 2 + 0.8 exp(-t / 1500) +
+  // noise(0.3), 4000 samples). MSER searches the first half only; the drift test of what it keeps
+  // must see the decay (0.8 (e^{-s/1500} - e^{-4000/1500}) with s the cut, > 0.2 for any cut in
+  // the first half, against a change error of ~0.02).
+  std::mt19937_64 rng(17);
+  std::normal_distribution<real> e(0, 0.3);
+  std::vector<real> y(4000);
+  for (std::size_t t = 0; t < y.size(); ++t) y[t] = 2 + 0.8 * std::exp(-static_cast<real>(t) / 1500) + e(rng);
+  const SteadyState s = mser_steady_state(y, 5);
+  const Drift d = drift_test(std::span<const real>(y).subspan(s.start));
+  EXPECT_TRUE(d.drifting);
+  EXPECT_LT(d.change, 0);
+}
+
+TEST(Statistics, DriftTestSeesAHumpThatALineMisses) {
+  // The default case's overshoot seen from inside it: a hump of 0.5 in the first half, symmetric
+  // enough that a straight line through it is flat within its error, on noise(0.3). The block
+  // means (sd 0.016) follow the hump: von Neumann's ratio is far below its 1 % point.
+  std::mt19937_64 rng(19);
+  std::normal_distribution<real> e(0, 0.3);
+  std::vector<real> y(4000);
+  for (std::size_t t = 0; t < y.size(); ++t) {
+    const real u = (static_cast<real>(t) - 2000) / 700;
+    y[t] = 2 + 0.5 * std::exp(-u * u) + e(rng);
+  }
+  const Drift d = drift_test(y);
+  ASSERT_TRUE(d.tested);
+  EXPECT_LT(std::fabs(d.t), kDriftStudentT);  // the line does not see it
+  EXPECT_LT(d.eta, kDriftVonNeumann);
+  EXPECT_TRUE(d.drifting);
+}
+
+TEST(Statistics, DriftTestStaysCalibratedOnCorrelatedNoise) {
+  // AR(1) noise with an integrated correlation time of 20 samples ((1 + a) / (1 - a) / 2 = 20),
+  // 4000 samples: 200 correlation times, blocks of 16. Adjacent block means are then correlated
+  // by ~tau / block = 6 %, which lowers von Neumann's ratio a little: over 1000 series the rate of
+  // false drifts must stay below 4 % (2 % nominal; binomial sd at 4 %: 0.6 %), and the reported
+  // correlation time must be near 20 (blocking, 8 blocks at least: within 25 %, its scatter).
+  std::mt19937_64 rng(23);
+  std::normal_distribution<real> e(0, 1);
+  const real a = (40 - 1) / real(40 + 1);
+  std::vector<real> y(4000);
+  int alarms = 0;
+  real tau = 0;
+  for (int k = 0; k < 1000; ++k) {
+    real v = 0;
+    for (real& x : y) x = v = a * v + e(rng);
+    const Drift d = drift_test(y);
+    alarms += d.drifting;
+    tau += d.correlation / 1000;
+  }
+  std::printf("1000 AR(1) series: %d alarms, mean correlation time %.1f samples\n", alarms, tau);
+  EXPECT_LT(alarms, 40);
+  EXPECT_NEAR(tau, 20, 5);
+}
+
+TEST(Statistics, DriftTestSaysNothingOfATooShortSeries) {
+  const std::vector<real> y = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
+  EXPECT_FALSE(drift_test(y).tested);
+  EXPECT_FALSE(drift_test(y).drifting);
 }
 
 TEST(Statistics, LineFitIsExactOnALine) {

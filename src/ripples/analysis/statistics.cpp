@@ -75,6 +75,39 @@ SteadyState mser_steady_state(std::span<const real> series, std::size_t batch) {
   return r;
 }
 
+Drift drift_test(std::span<const real> series) {
+  Drift r;
+  const std::size_t per = series.size() / kDriftBlocks;
+  if (per < 2) return r;
+  const BlockedError be = blocked_mean(series, 8);
+  const real ratio = be.naive_error > 0 ? be.value.error / be.naive_error : 1;
+  r.correlation = real(0.5) * ratio * ratio;
+  std::vector<real> x(kDriftBlocks), y(kDriftBlocks);
+  for (std::size_t b = 0; b < kDriftBlocks; ++b) {
+    real s = 0;
+    for (std::size_t j = 0; j < per; ++j) s += series[b * per + j];
+    y[b] = s / static_cast<real>(per);
+    x[b] = (static_cast<real>(b) + real(0.5)) * static_cast<real>(per);
+  }
+  const LineFit f = fit_line(x, y);
+  const real span = static_cast<real>(per * kDriftBlocks);
+  r.tested = true;
+  r.change = f.b * span;
+  r.change_error = std::sqrt(f.var_b) * span;
+  // A noiseless line: any slope is a drift, none is not.
+  r.t = f.var_b > 0 ? f.b / std::sqrt(f.var_b) : (f.b != 0 ? std::numeric_limits<real>::infinity() : 0);
+  real mean = 0;
+  for (real v : y) mean += v / static_cast<real>(kDriftBlocks);
+  real diff2 = 0, dev2 = 0;
+  for (std::size_t b = 0; b < kDriftBlocks; ++b) {
+    dev2 += (y[b] - mean) * (y[b] - mean);
+    if (b > 0) diff2 += (y[b] - y[b - 1]) * (y[b] - y[b - 1]);
+  }
+  r.eta = dev2 > 0 ? diff2 / dev2 : 2;
+  r.drifting = std::fabs(r.t) > kDriftStudentT || r.eta < kDriftVonNeumann;
+  return r;
+}
+
 real LineFit::x_intercept_error() const {
   // x0 = -a/b: dx0/da = -1/b, dx0/db = a/b^2.
   const real da = -1 / b, db = a / (b * b);

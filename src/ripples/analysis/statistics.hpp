@@ -41,6 +41,36 @@ struct SteadyState {
 };
 SteadyState mser_steady_state(std::span<const real> series, std::size_t batch = 5);
 
+// Drift of a series that should be steady (MSER alone does not see a relaxation that lasts past
+// the first half of the series, nor a hump): the series is cut into kDriftBlocks equal blocks and
+// their means are put to two tests, each at the 1 % level for independent Gaussian block means:
+//  - a trend: the slope of a straight line through the block means against its error from their
+//    residual scatter, |t| > Student's two-sided 1 % point for kDriftBlocks - 2 degrees of freedom;
+//  - any slow variation (a hump, a trend, an oscillation longer than a block): von Neumann's ratio
+//    of the mean squared successive difference to the variance, eta = sum (y_{b+1} - y_b)^2 /
+//    sum (y_b - mean)^2, expected 2 for independent means and small when neighbours are alike;
+//    eta < its 1 % point.
+// Either makes the series `drifting` (a steady series is called drifting ~2 % of the time). The
+// tests take the block means as independent: a block must be long against the correlation time,
+// so a series should span at least ~50 correlation times (`correlation`, from the blocking error:
+// (error / naive error)^2 / 2 samples, reported but not acted on, because a series too short
+// for its blocks is also too short to measure its own correlation time). `change` is the fitted
+// change over the whole series (slope times its length), `change_error` its error.
+struct Drift {
+  real change = 0, change_error = 0;
+  real t = 0;              // slope / its error
+  real eta = 2;            // von Neumann's ratio of the block means
+  real correlation = 0;    // integrated correlation time of the series [samples]
+  bool drifting = false;
+  bool tested = false;     // false: fewer than 2 samples a block, nothing said
+};
+inline constexpr std::size_t kDriftBlocks = 12;
+inline constexpr real kDriftStudentT = 3.169;  // t_{0.995} for 10 degrees of freedom
+// The 1 % point of von Neumann's ratio for 12 independent Gaussian values (Monte Carlo, 4e5
+// draws: 0.824 +- 0.003; Statistics.DriftTestFalseAlarmRateIsTwoPercent checks the rate).
+inline constexpr real kDriftVonNeumann = 0.824;
+Drift drift_test(std::span<const real> series);
+
 // Least-squares straight line y = a + b x; with sigma (same size), weights 1/sigma^2 and
 // parameter errors from the weights; without, errors from the residual scatter.
 struct LineFit {

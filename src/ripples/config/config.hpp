@@ -45,7 +45,8 @@ struct ContactConfig {
 struct TimeConfig {
   real dt = 0;              // [sqrt(d/g)] 0 means automatic: dt = t_c / steps_per_contact
   real steps_per_contact = 30;
-  real duration = 100;      // [sqrt(d/g)] simulated time of `ripples run` after the bed is ready
+  real duration = 400;      // [sqrt(d/g)] simulated time of `ripples run` after the bed is ready
+  // (400: from a bed at rest, q_s overshoots and swings until t ~ 180; docs/transport.md)
 };
 
 struct NeighborConfig {
@@ -119,7 +120,7 @@ struct OutputConfig {
   std::vector<std::uint64_t> track;  // ids of grains whose trajectories are recorded
   real track_interval = 0.01;       // [sqrt(d/g)]
   real profile_interval = 1;         // [sqrt(d/g)] fluid and grain profiles, Z(x, t); 0 disables
-  real average_start = 50;           // [sqrt(d/g)] time-averaged profiles from this time on
+  real average_start = 200;          // [sqrt(d/g)] time-averaged profiles from this time on (past the start-up)
   real checkpoint_interval = 10;     // [sqrt(d/g)] simulated time between checkpoints; 0: none by time
   real checkpoint_wall_interval = 600;  // [s of wall time] between checkpoints; 0: none by wall time
 };

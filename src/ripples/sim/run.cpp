@@ -343,6 +343,10 @@ class Driver {
                    "+- {:.2g} at z = {:.2f} d, reptation share {:.3f} +- {:.3f}\n", s.steady ? "" : "NOT ",
                    s.steady_start, s.blocks, s.q_s, s.q_s_error, s.erosion_rate, s.erosion_rate_error, s.z_bed,
                    s.reptation_share, s.reptation_share_error);
+      if (s.drifting)
+        fmt::print(stderr, "[transport] NOT steady: q_s still drifts after t = {:.1f} (trend {:.3g} +- {:.2g} over the rest "
+                   "of the run, t = {:.2f}; von Neumann ratio {:.2f}): a longer run is needed (docs/transport.md)\n",
+                   s.steady_start, s.q_s_drift, s.q_s_drift_error, s.drift_t, s.drift_ratio);
       const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
       fmt::print(stderr, "[transport] the diagnostics took {:.2f} s of the run's {:.1f} s ({:.1f} %)\n",
                  transport_out_->seconds(), wall, 100 * transport_out_->seconds() / wall);

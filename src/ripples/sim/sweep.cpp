@@ -306,6 +306,8 @@ TransportSummary read_summary_toml(const std::string& path) {
   };
   s.steady = t.get_as<bool>("steady") && t.get_as<bool>("steady")->get();
   s.steady_start = num("steady_start");
+  s.drifting = t.get_as<bool>("drifting") && t.get_as<bool>("drifting")->get();
+  pair("q_s_drift", s.q_s_drift, s.q_s_drift_error);
   s.blocks = static_cast<std::size_t>(std::max(0.0, num("blocks")));
   pair("q_s", s.q_s, s.q_s_error);
   if (!(s.q_s == s.q_s)) s.q_s = num("q_s");

@@ -271,6 +271,13 @@ TransportSummary summarize(const Config& cfg, const TransportDiagnosticsParams& 
   }
   const SteadyState ss = mser_steady_state(q_series, batch);
   s.steady = ss.steady;
+  if (q_series.size() > ss.start) {
+    const Drift drift = drift_test(q_series.subspan(ss.start));
+    s.q_s_drift = drift.change, s.q_s_drift_error = drift.change_error;
+    s.drift_t = drift.t, s.drift_ratio = drift.eta;
+    s.drifting = drift.drifting;
+    if (drift.drifting) s.steady = false;
+  }
   s.steady_start = q_time.empty() ? 0 : q_time[std::min(ss.start, q_time.size() - 1)];
   std::vector<const DiagnosticsBlock*> use;
   for (std::size_t b = 0; b < blocks.size(); ++b)
@@ -374,6 +381,10 @@ std::string summary_toml(const TransportSummary& s) {
   auto num = [&](const char* name, real v) {
     t += std::isfinite(v) ? fmt::format("{} = {:.17g}\n", name, v) : fmt::format("{} = nan\n", name);
   };
+  t += fmt::format("drifting = {}\n", s.drifting ? "true" : "false");
+  pair("q_s_drift", s.q_s_drift, s.q_s_drift_error);
+  num("drift_t", s.drift_t);
+  num("drift_ratio", s.drift_ratio);
   if (std::isfinite(s.q_s)) {
     pair("q_s", s.q_s, s.q_s_error);
     num("q_s_blocked_error", s.q_s_blocked_error);
@@ -547,6 +558,7 @@ TransportSummary TransportRecorder::finish(const std::string& dir) {
   out_.write_array("/diagnostics/summary/q_s", std::vector<real>{s.q_s, s.q_s_error});
   out_.write_array("/diagnostics/summary/erosion_rate", std::vector<real>{s.erosion_rate, s.erosion_rate_error});
   out_.write_array("/diagnostics/summary/steady_start", std::vector<real>{s.steady_start, s.steady ? 1.0 : 0.0});
+  out_.write_array("/diagnostics/summary/q_s_drift", std::vector<real>{s.q_s_drift, s.q_s_drift_error});
   out_.write_array("/diagnostics/summary/z_bed", std::vector<real>{s.z_bed});
   out_.write_array("/diagnostics/summary/levels_used", std::vector<real>{s.level_bed, s.level_upper});
   if (s.split.mode > 0) {

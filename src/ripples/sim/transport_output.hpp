@@ -63,6 +63,11 @@ struct GrowthSplit {
 struct TransportSummary {
   bool steady = false;
   real steady_start = 0;          // [sqrt(d/g)] start of the steady part (MSER)
+  // The drift test of the q_s samples after steady_start (analysis/statistics drift_test): a
+  // significant trend makes the run not steady, whatever MSER says.
+  real q_s_drift = 0, q_s_drift_error = 0;  // [d sqrt(g d)] fitted change of q_s over the steady part
+  real drift_t = 0, drift_ratio = 2;  // the trend's slope / error, von Neumann's ratio of the 12 block means
+  bool drifting = false;
   std::size_t blocks = 0;         // blocks averaged
   real q_s = 0, q_s_error = 0;    // [d sqrt(g d)] from the block means
   real q_s_blocked_error = 0;     // from Flyvbjerg-Petersen blocking of the sample series (a check)
