@@ -35,6 +35,10 @@ if(RIPPLES_MPI)
   list(APPEND ENGINE_DEPS MPI::MPI_CXX)
 endif()
 ripples_component(ripples_engine DIRS neighbor dem fluid analysis setup sim DEPS ${ENGINE_DEPS})
+# The contact kernel is cloned for AVX-512 and AVX2 (dem/contacts.cpp): no contraction into FMA
+# there, so that every clone gives the loads of the plain x86-64 code bit for bit.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/ripples/dem/contacts.cpp PROPERTIES COMPILE_OPTIONS
+  "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
 
 add_executable(ripples app/main.cpp)
 target_link_libraries(ripples PRIVATE ripples_engine CLI11::CLI11)

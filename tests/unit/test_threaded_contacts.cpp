@@ -130,6 +130,109 @@ TEST(PairContacts, ApplyTheLawToBothGrainsWithTheirOwnLeverArms) {
   EXPECT_NEAR(history[0], f.xi, 1e-15);
 }
 
+namespace {
+
+// Independent evaluation of the loads over the list: each pair of the list through the law, added
+// to both grains at once (another order of the sums than the kernel's), with the collision log.
+Loads law_by_pair(Grains g, const NeighborList& nl, std::vector<real> history, const ContactParams& p, real lx,
+                  real dt, real collision_speed, std::vector<real>* log) {
+  std::fill(g.fx.begin(), g.fx.end(), 0);
+  std::fill(g.fz.begin(), g.fz.end(), 0);
+  std::fill(g.torque.begin(), g.torque.end(), 0);
+  std::size_t contacts = 0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    for (std::uint32_t k = nl.start()[i]; k < nl.start()[i + 1]; ++k) {
+      const std::uint32_t j = nl.partner()[k];
+      real dx = g.x[i] - g.x[j];
+      if (dx > lx / 2) dx -= lx;
+      if (dx < -lx / 2) dx += lx;
+      const real dz = g.z[i] - g.z[j], d2 = dx * dx + dz * dz;
+      const real ri = g.radius[i], rj = g.radius[j];
+      if (d2 >= (ri + rj) * (ri + rj)) {
+        history[k] = 0;
+        continue;
+      }
+      ++contacts;
+      // The law's own geometry (physics/contact_law.hpp), so that the springs match bit for bit.
+      const real d = std::sqrt(d2);
+      const PairGeometry geo = pair_geometry(dx, dz, d, ri, rj);
+      const real nx = geo.nx, nz = geo.nz;
+      const RelativeVelocity rv = relative_velocity(nx, nz, g.vx[i] - g.vx[j], g.vz[i] - g.vz[j], ri, g.omega[i], rj,
+                                                    g.omega[j]);
+      if (history[k] == 0 && -rv.vn > collision_speed) log->push_back(g.z[j] + dz * (rj / (ri + rj)));
+      const ContactForce f = contact_force(p, geo.overlap, rv.vn, rv.vt, history[k], dt);
+      history[k] = f.xi;
+      const real fx = f.fn * nx - f.ft * nz, fz = f.fn * nz + f.ft * nx;
+      g.fx[i] += fx, g.fz[i] += fz, g.torque[i] += ri * f.ft;
+      g.fx[j] -= fx, g.fz[j] -= fz, g.torque[j] += rj * f.ft;
+    }
+  return {g.fx, g.fz, g.torque, history, contacts};
+}
+
+void expect_law(Grains g, real lx, real max_radius, std::size_t min_contacts) {
+  NeighborList nl;
+  nl.configure(lx, 0.2, max_radius);
+  std::vector<real> history;
+  nl.build(g, history);
+  // Springs: some zero (contacts that begin, logged), some not.
+  for (std::size_t k = 0; k < history.size(); ++k) history[k] = k % 3 == 0 ? 0 : 1e-5 * static_cast<real>(k % 7);
+  const ContactParams p;
+  std::vector<real> log;
+  const Loads expected = law_by_pair(g, nl, history, p, lx, 1e-3, 0.1, &log);
+  ASSERT_GE(expected.contacts, min_contacts);
+  ContactWorkspace ws;
+  ws.collision_speed = 0.1;
+  std::fill(g.fx.begin(), g.fx.end(), 0);
+  std::fill(g.fz.begin(), g.fz.end(), 0);
+  std::fill(g.torque.begin(), g.torque.end(), 0);
+  const ContactStats st = compute_pair_contacts(g, nl, history, p, lx, 1e-3, ws);
+  EXPECT_EQ(st.contacts, expected.contacts);
+  // The springs are per pair: bitwise. The loads: the same terms summed in another order, so
+  // round-off of the largest force (1e-12 of it: a few ulp times the ~6 terms per grain).
+  EXPECT_EQ(history, expected.history);
+  real worst = 0, scale = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    worst = std::max({worst, std::fabs(g.fx[i] - expected.fx[i]), std::fabs(g.fz[i] - expected.fz[i]),
+                      std::fabs(g.torque[i] - expected.tq[i])});
+    scale = std::max({scale, std::fabs(expected.fx[i]), std::fabs(expected.fz[i])});
+  }
+  EXPECT_GT(scale, 0);
+  EXPECT_LT(worst, 1e-12 * scale);
+  std::vector<real> got;
+  for (const auto& c : ws.collisions) got.insert(got.end(), c.begin(), c.end());
+  std::sort(got.begin(), got.end());
+  std::sort(log.begin(), log.end());
+  EXPECT_GT(log.size(), 10u);
+  EXPECT_EQ(got, log);
+}
+
+}  // namespace
+
+TEST(PairContacts, MatchTheLawPairByPairAcrossManyChunks) {
+  // 3,000 grains below kParallelMinGrains (one thread): ~6,000 pairs, many chunks of the
+  // two-pass kernel, across the periodic seam too (the lattice fills the box).
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<real> dia(0.8, 1.2), jit(-0.15, 0.15), vel(-1, 1);
+  Grains g;
+  for (int k = 0; k < 3000; ++k)
+    g.add(dia(rng), 0.5 + (k % 100) * 0.95 + jit(rng), 0.6 + (k / 100) * 0.95 + jit(rng), vel(rng), vel(rng), vel(rng));
+  expect_law(g, 95, 0.6, 3000);
+}
+
+TEST(PairContacts, AGrainWithMorePartnersThanAChunkHolds) {
+  // A grain of diameter 100 ringed by 320 grains of diameter 1 that press into it: its 320 pairs
+  // are more than one chunk of the kernel (256), which takes the one-pass path for it.
+  Grains g;
+  g.add(100, 200, 120);
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<real> vel(-1, 1);
+  for (int k = 0; k < 320; ++k) {
+    const real a = 2 * M_PI * k / 320;
+    g.add(1, 200 + 50.4 * std::cos(a), 120 + 50.4 * std::sin(a), vel(rng), vel(rng), vel(rng));
+  }
+  expect_law(g, 400, 50, 320);
+}
+
 #ifdef _OPENMP
 // The fluid forces (Wind::apply_forces) on a thread team: each grain's force is computed by one
 // thread from the same state, so it is bitwise the serial one; the per-cell sums that feed the

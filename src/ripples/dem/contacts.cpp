@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "ripples/core/box.hpp"
 #include "ripples/core/threads.hpp"
@@ -13,6 +14,7 @@ namespace {
 struct Arrays {
   const std::uint32_t* __restrict start;
   const std::uint32_t* __restrict partner;
+  const std::uint32_t* __restrict first;
   const real* __restrict x;
   const real* __restrict z;
   const real* __restrict vx;
@@ -26,7 +28,7 @@ struct Arrays {
 };
 
 Arrays arrays(Grains& g, const NeighborList& nl, std::vector<real>& history) {
-  return {nl.start().data(), nl.partner().data(), g.x.data(), g.z.data(), g.vx.data(), g.vz.data(),
+  return {nl.start().data(), nl.partner().data(), nl.first().data(), g.x.data(), g.z.data(), g.vx.data(), g.vz.data(),
           g.omega.data(), g.radius.data(), g.fx.data(), g.fz.data(), g.torque.data(), history.data()};
 }
 
@@ -64,6 +66,75 @@ inline bool pair_force(const Arrays& a, std::uint32_t k, std::size_t i, std::uin
   return true;
 }
 
+// The contact kernel in two passes over chunks of the list (issue 6, docs/performance.md):
+//   A. pair_chunk: every pair of the chunk at once, straight-line code the compiler vectorises
+//      (gathers of the two grains' data, the law with selects instead of branches): the force on
+//      i, the two torques, the new spring, whether it touches and whether a collision began;
+//   B. pair_block: grain by grain, the loads added in the order of the list (i's sum, then -F on
+//      each j), the set-aside pairs and the collision log, as the one-pass loop did.
+// The per-pair values are the same expressions as pair_force's (no contraction into FMA: the
+// file is built with -ffp-contract=off), so the loads are bit for bit those of the one-pass loop.
+constexpr std::size_t kChunkPairs = 256;
+
+struct ChunkOut {
+  alignas(64) real fx[kChunkPairs];
+  alignas(64) real fz[kChunkPairs];
+  alignas(64) real ti[kChunkPairs];
+  alignas(64) real tj[kChunkPairs];
+  alignas(64) real cz[kChunkPairs];       // contact-point height (for the collision log)
+  alignas(64) real overlap[kChunkPairs];
+  alignas(64) std::uint32_t flag[kChunkPairs];  // bit 0: touches (partner owned); bit 1: a collision began
+};
+
+// Pairs k0 .. k0 + m of the list (m <= kChunkPairs; partners jj = partner + k0, springs hist =
+// history + k0), their first grains in ii. A pair whose partner is at or beyond `owned` is left
+// alone (its spring too): the serial pass does it.
+// Cloned for AVX-512 and AVX2 (chosen when the program starts, by the CPU it runs on).
+// (Not under the sanitizers, whose run-time starts after the clones' resolver runs.)
+#if defined(__x86_64__) && defined(__linux__) && defined(__has_attribute)
+#if __has_attribute(target_clones) && !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
+#define RIPPLES_CONTACT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+#endif
+#ifndef RIPPLES_CONTACT_CLONES
+#define RIPPLES_CONTACT_CLONES
+#endif
+RIPPLES_CONTACT_CLONES
+void pair_chunk(std::size_t m, const std::uint32_t* __restrict ii, const std::uint32_t* __restrict jj,
+                real* __restrict hist, const real* __restrict x, const real* __restrict z, const real* __restrict vx,
+                const real* __restrict vz, const real* __restrict w, const real* __restrict r, std::uint32_t owned,
+                const ContactParams p, real lx, real dt, real collision_speed, real* __restrict ofx,
+                real* __restrict ofz, real* __restrict oti, real* __restrict otj, real* __restrict ocz,
+                real* __restrict oov, std::uint32_t* __restrict oflag) {
+  // (Every array a parameter of its own: GCC honours __restrict on parameters, which is what
+  // lets it gather from the grains' arrays while it stores to the chunk's.)
+  for (std::size_t q = 0; q < m; ++q) {
+    const auto i = static_cast<std::int32_t>(ii[q]), j = static_cast<std::int32_t>(jj[q]);  // signed: gathers take int32 offsets
+    const real dx = min_image(x[i] - x[j], lx);
+    const real dz = z[i] - z[j];
+    const real ri = r[i], rj = r[j];
+    const real rsum = ri + rj;
+    const real d2 = dx * dx + dz * dz;
+    const bool own = static_cast<std::uint32_t>(j) < owned;
+    const bool touch = own && d2 < rsum * rsum;
+    const real dist = std::sqrt(touch ? d2 : real(1));
+    const PairGeometry geo = pair_geometry(dx, dz, dist, ri, rj);
+    const RelativeVelocity rv = relative_velocity(geo.nx, geo.nz, vx[i] - vx[j], vz[i] - vz[j], ri, w[i], rj, w[j]);
+    const real h0 = hist[q];
+    const ContactForce f = contact_force(p, geo.overlap, rv.vn, rv.vt, h0, dt);
+    hist[q] = touch ? f.xi : (own ? real(0) : h0);
+    // Zero for a pair that does not touch, so that the second pass adds without a branch.
+    ofx[q] = touch ? f.fn * geo.nx - f.ft * geo.nz : real(0);
+    ofz[q] = touch ? f.fn * geo.nz + f.ft * geo.nx : real(0);
+    oti[q] = touch ? ri * f.ft : real(0);
+    otj[q] = touch ? rj * f.ft : real(0);
+    ocz[q] = z[j] + dz * (rj / rsum);
+    oov[q] = touch ? geo.overlap : real(0);
+    oflag[q] = static_cast<std::uint32_t>(touch) |
+               (static_cast<std::uint32_t>(touch && h0 == 0 && -rv.vn > collision_speed) << 1);
+  }
+}
+
 // Contacts of grains [begin, end) with their partners below `owned` (each pair under its lower
 // index i); pairs whose partner is at or beyond `owned` belong to another thread's block and are
 // appended to `foreign` instead (the serial call passes owned = n: there are none).
@@ -71,23 +142,68 @@ ContactStats pair_block(std::size_t begin, std::size_t end, std::size_t owned, c
                         const ContactParams& p, real lx, real dt, std::vector<real>* collisions,
                         real collision_speed, std::vector<ForeignPair>* foreign) {
   ContactStats st;
-  for (std::size_t i = begin; i < end; ++i) {
-    real fxi = 0, fzi = 0, tqi = 0;
-    for (std::uint32_t k = a.start[i]; k < a.start[i + 1]; ++k) {
-      const std::uint32_t j = a.partner[k];
-      if (j >= owned) {
-        foreign->push_back({static_cast<std::uint32_t>(i), k});
-        continue;
+  ChunkOut out;
+  const real log_speed = collisions ? collision_speed : std::numeric_limits<real>::infinity();
+  const auto own = static_cast<std::uint32_t>(owned);
+  std::size_t i = begin;
+  while (i < end) {
+    // The chunk: grains [i, i1) with at most kChunkPairs pairs between them.
+    const std::uint32_t k0 = a.start[i];
+    std::size_t i1 = i;
+    while (i1 < end && a.start[i1 + 1] - k0 <= kChunkPairs) ++i1;
+    if (i1 == i) {  // a grain with more partners than a chunk holds (a very polydisperse bed)
+      real fxi = 0, fzi = 0, tqi = 0;
+      for (std::uint32_t k = a.start[i]; k < a.start[i + 1]; ++k) {
+        const std::uint32_t j = a.partner[k];
+        if (j >= owned) {
+          foreign->push_back({static_cast<std::uint32_t>(i), k});
+          continue;
+        }
+        real fxk, fzk, tqk;
+        if (!pair_force(a, k, i, j, p, lx, dt, fxk, fzk, tqk, st, collisions, collision_speed)) continue;
+        fxi += fxk;
+        fzi += fzk;
+        tqi += tqk;
       }
-      real fxk, fzk, tqk;
-      if (!pair_force(a, k, i, j, p, lx, dt, fxk, fzk, tqk, st, collisions, collision_speed)) continue;
-      fxi += fxk;
-      fzi += fzk;
-      tqi += tqk;
+      a.fx[i] += fxi;
+      a.fz[i] += fzi;
+      a.tq[i] += tqi;
+      ++i;
+      continue;
     }
-    a.fx[i] += fxi;
-    a.fz[i] += fzi;
-    a.tq[i] += tqi;
+    const std::size_t m = a.start[i1] - k0;
+    pair_chunk(m, a.first + k0, a.partner + k0, a.hist + k0, a.x, a.z, a.vx, a.vz, a.w, a.r, own, p, lx, dt,
+               log_speed, out.fx, out.fz, out.ti, out.tj, out.cz, out.overlap, out.flag);
+    // The loads, in the order of the list. A pair that does not touch adds zeros (no branch);
+    // the pairs set aside and the collisions are rare.
+    std::size_t contacts = 0;
+    real max_overlap = st.max_overlap;
+    for (; i < i1; ++i) {
+      real fxi = 0, fzi = 0, tqi = 0;
+      for (std::uint32_t k = a.start[i]; k < a.start[i + 1]; ++k) {
+        const std::uint32_t j = a.partner[k];
+        const std::size_t q = k - k0;
+        if (j >= owned) [[unlikely]] {
+          foreign->push_back({static_cast<std::uint32_t>(i), k});
+          continue;
+        }
+        if (out.flag[q] & 2u) [[unlikely]]
+          collisions->push_back(out.cz[q]);
+        fxi += out.fx[q];
+        fzi += out.fz[q];
+        tqi += out.ti[q];
+        a.fx[j] -= out.fx[q];
+        a.fz[j] -= out.fz[q];
+        a.tq[j] += out.tj[q];
+        contacts += out.flag[q] & 1u;
+        max_overlap = out.overlap[q] > max_overlap ? out.overlap[q] : max_overlap;
+      }
+      a.fx[i] += fxi;
+      a.fz[i] += fzi;
+      a.tq[i] += tqi;
+    }
+    st.contacts += contacts;
+    st.max_overlap = max_overlap;
   }
   return st;
 }

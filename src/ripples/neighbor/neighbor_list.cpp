@@ -161,6 +161,9 @@ void NeighborList::build(const Grains& g, std::vector<real>& history) {
     std::sort(partner_.begin() + start_[i], partner_.end());
   }
   start_[n] = static_cast<std::uint32_t>(partner_.size());
+  first_.resize(partner_.size());
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(first_.begin() + start_[i], first_.begin() + start_[i + 1], static_cast<std::uint32_t>(i));
 
   // 4. Carry the contact history over by merging the old and new sorted lists of each grain.
   history.assign(partner_.size(), 0);
@@ -196,7 +199,7 @@ std::size_t NeighborList::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return bytes(column_begin_) + bytes(column_cells_) + bytes(cell_row_) + bytes(cell_begin_) + bytes(grain_column_) +
          bytes(grain_row_) + bytes(order_) + bytes(sort_key_) +
-         bytes(fill_) + bytes(start_) + bytes(partner_) + bytes(old_start_) + bytes(old_partner_) +
+         bytes(fill_) + bytes(start_) + bytes(partner_) + bytes(first_) + bytes(old_start_) + bytes(old_partner_) +
          bytes(old_history_) + bytes(x0_) + bytes(z0_);
 }
 

@@ -46,6 +46,8 @@ class NeighborList {
   // CSR access: the partners of grain i are partner[start[i] .. start[i+1]).
   const std::vector<std::uint32_t>& start() const { return start_; }
   const std::vector<std::uint32_t>& partner() const { return partner_; }
+  // first()[k]: the grain the pair k is stored under (i of the CSR), for loops over the pairs.
+  const std::vector<std::uint32_t>& first() const { return first_; }
   std::size_t pair_count() const { return partner_.size(); }
   std::uint64_t build_count() const { return builds_; }
   real cell_size() const { return cell_; }
@@ -67,7 +69,7 @@ class NeighborList {
   std::vector<std::int64_t> cell_row_, grain_row_;
   std::vector<std::uint64_t> sort_key_;
   // CSR half list, and the previous one for the history merge.
-  std::vector<std::uint32_t> start_, partner_, old_start_, old_partner_;
+  std::vector<std::uint32_t> start_, partner_, first_, old_start_, old_partner_;
   std::vector<real> old_history_;
   // Positions at the last build.
   std::vector<real> x0_, z0_;
