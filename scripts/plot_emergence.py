@@ -1,0 +1,166 @@
+#!/usr/bin/python3
+"""Fig. 1 and Fig. S1 of the paper (Duran, Claudin & Andreotti 2014) from one ripples run with the
+wind (docs/ripples.md). Run with Debian's python3 (numpy, matplotlib, h5py).
+
+  plot_emergence.py DIR [-o FIGDIR] [--snapshot N] [--window X0 X1] [--zmax Z]
+
+Writes into FIGDIR (default DIR/figures):
+  fig1_grains_wind.png   the grains of snapshot N (default: the last) in the window [X0, X1] of x
+                         (default: the whole box, or its first 400 d if it is longer), over a
+                         background coloured by the wind speed u(z - Z(x)) of the nearest profile
+                         (the fluid of MODEL.md is a column in the bed-following coordinate), and
+                         the wind profile u(z) beside it
+  figS1_spacetime.png    (a) the space-time diagram of the bed elevation Z(x, t) - <Z>(t);
+                         (b) the amplitude of the followed Fourier mode against t, log scale, with
+                         the run's exponential fit (growth rate) where it has one; and the
+                         dominant wavelength against t
+and prints what it draws.
+"""
+import argparse
+import os
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import EllipseCollection  # noqa: E402
+
+
+def config_value(f, section, key):
+    """A number of the run's effective configuration (/config, TOML text)."""
+    text = f["config"][()].decode()
+    current = None
+    for line in text.splitlines():
+        line = line.split("#")[0].strip()
+        if line.startswith("["):
+            current = line.strip("[]")
+        elif "=" in line and current == section:
+            k, v = (s.strip() for s in line.split("=", 1))
+            if k == key:
+                return float(v)
+    raise KeyError(f"{section}.{key} not in the run's configuration")
+
+
+def fig1(f, out, snapshot, window, zmax):
+    snaps = sorted(f["snapshots"].keys())
+    if not snaps:
+        raise SystemExit("run.h5 has no snapshots (output.snapshot_interval = 0): no Fig. 1")
+    name = snaps[-1] if snapshot is None else f"{snapshot:06d}"
+    if name not in f["snapshots"]:
+        raise SystemExit(f"no snapshot {snapshot}: the run has {len(snaps)} (0..{len(snaps) - 1})")
+    g = f["snapshots"][name]
+    t = float(g.attrs["time"])
+    pos, dia = g["position"][()], g["diameter"][()]
+    vel = g["velocity"][()]
+    lx = config_value(f, "domain", "lx")
+    x0, x1 = window if window else (0.0, min(lx, 400.0))
+    # The profile nearest in time, and Z(x) of the bed recorder at that time.
+    pt = f["profiles/time"][()]
+    k = int(np.argmin(abs(pt - t)))
+    z, u = f["profiles/z"][()], f["profiles/u"][k]
+    bt = f["bed_elevation/time"][()]
+    kb = int(np.argmin(abs(bt - t)))
+    bx, bz = f["bed_elevation/x"][()], f["bed_elevation/Z"][kb]
+    sel = (pos[:, 0] >= x0 - 1) & (pos[:, 0] <= x1 + 1) & (pos[:, 2] <= zmax + 1)
+    zlo = max(0.0, float(pos[sel, 2].min()) - 1) if sel.any() else 0.0
+    xs = np.linspace(x0, x1, 800)
+    zs = np.linspace(zlo, zmax, 400)
+    zb = np.interp(xs, bx, bz, period=lx)
+    # u at height z - Z(x): the column is solved in the bed-following coordinate.
+    U = np.interp(zs[:, None] - zb[None, :], z, u, left=0.0)
+    fig, (ax, axp) = plt.subplots(1, 2, figsize=(13, 4.2), gridspec_kw={"width_ratios": [6, 1]}, sharey=True)
+    im = ax.imshow(U, origin="lower", extent=(x0, x1, zlo, zmax), aspect="equal", cmap="Blues",
+                   vmin=0, vmax=float(np.nanmax(U)) if np.isfinite(U).any() else 1)
+    speed = np.hypot(vel[sel, 0], vel[sel, 2])
+    ec = EllipseCollection(dia[sel], dia[sel], 0, units="xy", offsets=pos[sel][:, [0, 2]],
+                           offset_transform=ax.transData, cmap="YlOrBr", edgecolors="0.2", linewidths=0.2)
+    ec.set_array(np.minimum(speed, np.percentile(speed, 99) if speed.size else 1))
+    ax.add_collection(ec)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(zlo, zmax)
+    ax.set_xlabel("x / d")
+    ax.set_ylabel("z / d")
+    ax.set_title(f"t = {t:.1f} sqrt(d/g): grains (colour: speed) over the wind speed u(z - Z(x))")
+    fig.colorbar(im, ax=ax, label="u / sqrt(g d)", fraction=0.02, pad=0.01)
+    m = z <= zmax
+    axp.plot(u[m], z[m], color="C0")
+    axp.set_xlabel("u / sqrt(g d)")
+    axp.set_title("wind profile")
+    fig.tight_layout()
+    path = os.path.join(out, "fig1_grains_wind.png")
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    print(f"{path}: snapshot {name} at t = {t:.2f}, {int(sel.sum())} grains in x = [{x0:.0f}, {x1:.0f}] d, "
+          f"profile at t = {pt[k]:.2f}, u({zmax:.0f} d) = {np.interp(zmax, z, u):.2f} sqrt(g d)")
+
+
+def figS1(f, out):
+    t = f["bed_elevation/time"][()]
+    x = f["bed_elevation/x"][()]
+    Z = f["bed_elevation/Z"][()]
+    if len(t) < 2:
+        raise SystemExit("run.h5 has fewer than two bed profiles: no Fig. S1")
+    dZ = Z - Z.mean(axis=1, keepdims=True)
+    a = f["bed_analysis"]
+    fig, (ax, axa, axw) = plt.subplots(1, 3, figsize=(14, 4.2), gridspec_kw={"width_ratios": [2.2, 1, 1]})
+    lim = float(np.percentile(abs(dZ), 99)) or 1.0
+    im = ax.pcolormesh(x, t, dZ, shading="nearest", cmap="RdBu_r", vmin=-lim, vmax=lim)
+    fig.colorbar(im, ax=ax, label="Z - <Z> (d)")
+    ax.set_xlabel("x / d")
+    ax.set_ylabel("t / sqrt(d/g)")
+    ax.set_title("(a) space-time diagram of the bed")
+    at = a["time"][()]
+    amp = a["mode_amplitude"][()]
+    mode = int(a["summary/followed_mode"][()][0]) if "summary/followed_mode" in a else 0
+    axa.semilogy(at, np.maximum(amp, 1e-6), color="C0", lw=0.8, label=f"|Z^| of mode {mode}")
+    axa.semilogy(at, a["amplitude"][()], color="0.5", lw=0.8, label="sqrt(2) rms(Z)")
+    if "summary/growth_rate" in a:
+        sigma, err = a["summary/growth_rate"][()][:2]
+        start = config_value(f, "output", "average_start")
+        m = at >= start
+        if m.sum() >= 2 and np.isfinite(sigma):
+            ref = np.exp(np.mean(np.log(np.maximum(amp[m], 1e-12)) - sigma * at[m]))
+            axa.semilogy(at[m], ref * np.exp(sigma * at[m]), "k--", lw=1,
+                         label=f"fit: sigma = {sigma:.2g} +- {err:.1g}")
+            print(f"growth rate of mode {mode} from t = {start:g}: {sigma:.4g} +- {err:.2g} sqrt(g/d)")
+    axa.set_xlabel("t / sqrt(d/g)")
+    axa.set_ylabel("amplitude (d)")
+    axa.set_title("(b) amplitude")
+    axa.legend(fontsize=7)
+    axw.plot(at, a["wavelength_mode"][()], color="C1", lw=0.8, label="dominant Fourier mode")
+    wa = a["wavelength_autocorrelation"][()]
+    axw.plot(at[wa > 0], wa[wa > 0], ".", color="C2", ms=2, label="autocorrelation")
+    axw.set_xlabel("t / sqrt(d/g)")
+    axw.set_ylabel("wavelength (d)")
+    axw.set_title("(c) wavelength")
+    axw.legend(fontsize=7)
+    fig.tight_layout()
+    path = os.path.join(out, "figS1_spacetime.png")
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    print(f"{path}: {len(t)} profiles from t = {t[0]:.1f} to {t[-1]:.1f}, {len(x)} columns; "
+          f"last amplitude {a['amplitude'][()][-1]:.3g} d, last dominant wavelength {a['wavelength_mode'][()][-1]:.1f} d")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("dir")
+    p.add_argument("-o", "--out")
+    p.add_argument("--snapshot", type=int)
+    p.add_argument("--window", type=float, nargs=2, metavar=("X0", "X1"))
+    p.add_argument("--zmax", type=float, default=60.0, help="top of Fig. 1 [d] (default 60)")
+    args = p.parse_args()
+    path = os.path.join(args.dir, "run.h5")
+    if not os.path.exists(path):
+        raise SystemExit(f"{path}: no such file (a ripples run folder is expected)")
+    out = args.out or os.path.join(args.dir, "figures")
+    os.makedirs(out, exist_ok=True)
+    with h5py.File(path, "r") as f:
+        fig1(f, out, args.snapshot, args.window, args.zmax)
+        figS1(f, out)
+
+
+if __name__ == "__main__":
+    main()
