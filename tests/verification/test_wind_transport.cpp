@@ -203,15 +203,17 @@ TEST(WindTransport, FluxGrowsWithTheWind) {
 // from the same state, so they share its slow drift; within each, the realisations are
 // independent given that state (their differences grow from 1e-10 d to O(1) within a few
 // sqrt(d/g), the flux correlation time is ~1 sqrt(d/g)).
-// About 2 x 8 x 60 + 150 sqrt(d/g): 400 s of CPU (466 s wall on the loaded 2-core machine), so
-// DISABLED_ keeps it out of the normal suite; `make validate` runs it
-// (--gtest_also_run_disabled_tests). Measured 2026-12-14: 1.878 (sd 0.12) at (10, 4) against
-// 1.992 (sd 0.11) at (5, 2), +0.114 +- 0.059, 1.94 sigma: it passes, by a small margin. The scan
-// of docs/coupling_convergence.md (six poured beds, 180 sqrt(d/g) of steady transport each) gives
-// +0.06 +- 0.07 for the same halving. No cheaper check is in the normal suite: a single run or a
-// small case cannot resolve a few per cent against the scatter between realisations.
+// About 2 x 24 x 60 + 150 sqrt(d/g): ~20 min of one core (36 min wall on the loaded 2-core
+// machine), so DISABLED_ keeps it out of the normal suite; `make validate` runs it
+// (--gtest_also_run_disabled_tests). Measured 2026-12-15 with 24 realisations: 1.975 (sd 0.13,
+// error 0.027) at (10, 4) against 1.941 (sd 0.13, error 0.026) at (5, 2), -0.034 +- 0.037,
+// 0.9 sigma (with 8 realisations, 2026-12-14: +0.114 +- 0.059, 1.94 sigma, a thin margin that
+// the 16 more realisations did not confirm). The scan of docs/coupling_convergence.md (six poured
+// beds, 180 sqrt(d/g) of steady transport each) gives +0.06 +- 0.07 for the same halving. No
+// cheaper check is in the normal suite: a single run or a small case cannot resolve a few per
+// cent against the scatter between realisations.
 namespace {
-constexpr int kCouplingRealisations = 8;
+constexpr int kCouplingRealisations = 24;
 constexpr std::uint64_t kDefaultSolveEvery = 10;  // the defaults under test (config.hpp)
 constexpr real kDefaultAveragingTime = 4;
 }  // namespace
@@ -278,8 +280,8 @@ TEST(WindTransport, DISABLED_DefaultCouplingIsConverged) {
   EXPECT_GT(dflt.mean(), 1);  // there is transport to compare
   // "Less than its statistical error": 2 sigma of the difference of the two ensemble means, each
   // with the error of the mean from its own scatter. 2 sigma is the criterion; with
-  // 2 x 8 realisations (14 degrees of freedom) a true difference of zero still fails it ~6 % of
-  // the time (Student's t), a difference of 3 sigma passes it ~1/6 of the time. The test is
+  // 2 x 24 realisations (46 degrees of freedom) a true difference of zero still fails it ~5 % of
+  // the time (Student's t), a difference of 3 sigma passes it ~15 % of the time. The test is
   // deterministic (fixed bed, fixed nudges), so it does not flicker from run to run; a change to
   // the code reshuffles the realisations.
   EXPECT_LT(std::fabs(halved.mean() - dflt.mean()), 2 * std::hypot(dflt.error(), halved.error()));
