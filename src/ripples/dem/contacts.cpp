@@ -90,9 +90,18 @@ struct ChunkOut {
 // history + k0), their first grains in ii. A pair whose partner is at or beyond `owned` is left
 // alone (its spring too): the serial pass does it.
 // Cloned for AVX-512 and AVX2 (chosen when the program starts, by the CPU it runs on).
-// (Not under the sanitizers, whose run-time starts after the clones' resolver runs.)
-#if defined(__x86_64__) && defined(__linux__) && defined(__has_attribute)
-#if __has_attribute(target_clones) && !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
+// (Not under the sanitizers, whose run-time starts after the clones' resolver runs: g++ says so
+// with __SANITIZE_*__, clang with __has_feature.)
+#if defined(__has_feature)
+#if __has_feature(thread_sanitizer) || __has_feature(address_sanitizer)
+#define RIPPLES_NO_CONTACT_CLONES
+#endif
+#endif
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+#define RIPPLES_NO_CONTACT_CLONES
+#endif
+#if defined(__x86_64__) && defined(__linux__) && defined(__has_attribute) && !defined(RIPPLES_NO_CONTACT_CLONES)
+#if __has_attribute(target_clones)
 #define RIPPLES_CONTACT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 #endif
