@@ -54,14 +54,17 @@ for r in rows:
         assert checked >= 8, checked
 print("sweep: 2 runs, summary, resume, flux identities: passed")
 PY
-"$ripples" threshold "$data/cli/small_transport.toml" -o "$work/th" --u-star 7 8 9 --duration 60 -j 2 > "$work/log3" 2>&1 \
+# From a spun-up state (--spin-up) and for 200 sqrt(d/g): at 60, q_s was still relaxing from the spin-up
+# wind (u_* = 7: -1.8 +- 0.1 over the run; 9: +2.3 +- 0.4), and
+# the drift test (docs/transport.md) rightly calls such runs not steady.
+"$ripples" threshold "$data/cli/small_transport.toml" -o "$work/th" --u-star 7 8 9 --duration 200 --spin-up 8 -j 2 > "$work/log3" 2>&1 \
   || { cat "$work/log3"; exit 1; }
 grep -q "^u_th = " "$work/log3" || { cat "$work/log3"; exit 1; }
 /usr/bin/python3 - "$work/th/threshold.toml" <<'PY'
 import sys, tomllib
 t = tomllib.load(open(sys.argv[1], "rb"))
 u, e = t["u_threshold"]
-# Three short runs of a small bed (steady after ~25 sqrt(d/g)): u_th must come out positive and below the smallest u_* used.
+# Three short runs of a small bed from a spun-up state: u_th must come out positive and below the smallest u_* used.
 assert 0 < u < 7 and e > 0, (u, e)
 assert t["density_ratio"] == 500 and t["reynolds"] == 22
 assert sum(p["used"] for p in t["point"]) >= 2

@@ -48,7 +48,9 @@ Wind::Wind(const WindConfig& cfg, real lx, real height, real phi_b, real bed_sur
   z_.resize(n);
   fill_fluid_grid(cfg.dz, cfg.z_uniform, cfg.stretch, span, z_.data(), n);
   n_uniform_ = std::min(n - 1, fluid_grid_uniform_nodes(cfg.dz, cfg.z_uniform, cfg.stretch, span));
+  inv_dz_ = 1 / cfg.dz;
   for (real& zk : z_) zk += z_bottom_;
+  z_uniform_top_ = z_[n_uniform_ - 1];
   for (auto* v : {&u_, &l_, &tau_p_, &tau_f_, &dtau_f_, &slope_sum_, &intercept_sum_, &volume_sum_,
                   &slope_avg_, &intercept_avg_, &phi_avg_, &applied_sum_})
     v->assign(n, 0);
@@ -58,6 +60,7 @@ Wind::Wind(const WindConfig& cfg, real lx, real height, real phi_b, real bed_sur
   bed_z_.assign(ncol, 0);
   measure_bed(g, true);
   u_star_now_ = u_star_at(t_on);
+  update_cell_fluid();  // the fluid at rest
   // Start-up: the grains as they are, the drag linearised about the current profile; repeated,
   // this is Newton's method on the coupled column.
   for (int it = 0; it < kStartIterations; ++it) {
@@ -128,6 +131,9 @@ Wind::Wind(const WindConfig& cfg, real lx, real dt, real gravity, const StateIn&
   s.get("bed_z", bed_z_, ncol);
   column_volume_.assign(ncol, 0);
   bed_now_.assign(ncol, 0);
+  inv_dz_ = 1 / cfg.dz;
+  z_uniform_top_ = z_[n_uniform_ - 1];
+  update_cell_fluid();
 }
 
 void Wind::discard_samples() {
@@ -163,69 +169,169 @@ real Wind::u_star_at(real t) const {
   return params_.u_star * std::max<real>(since, 0) / cfg_.ramp_time;
 }
 
-std::size_t Wind::cell_of(real zeta) const {
-  const std::size_t n = z_.size();
+namespace {
+
+// Z(x): bed_elevation_at (physics/bed_elevation.hpp), with n / lx computed once.
+inline real bed_elevation_scaled(const real* z_col, std::size_t n, real inv_dx, real x) {
+  real f = x * inv_dx - real(0.5);
+  if (f < 0) f += static_cast<real>(n);
+  std::size_t c = static_cast<std::size_t>(f);
+  if (c >= n) c = n - 1;
+  const real w = f - static_cast<real>(c);
+  const std::size_t c1 = c + 1 == n ? 0 : c + 1;
+  return (1 - w) * z_col[c] + w * z_col[c1];
+}
+
+}  // namespace
+
+// Most of the bed's grains lie wholly below the fluid column (zeta + r <= z_bottom): there u = 0,
+// so no cells to visit and nothing to bin, only the drag on the grain's own velocity and the
+// buoyancy. What that needs, copied out of the Wind so that a loop storing forces keeps it in
+// registers (a store through a real* could otherwise alias the Wind's members and force reloads).
+struct Wind::Deep {
+  const real* bed_z;
+  std::size_t ncol;
+  real inv_bed_dx;
+  bool bed_following;
+  real z_bottom;
+  DragParams drag;
+  real rho_g;  // rho_f g (buoyancy per volume)
+
+  real zeta(real x, real z) const {
+    return z - (bed_following ? bed_elevation_scaled(bed_z, ncol, inv_bed_dx, x) : 0);
+  }
+  Force2 force(real r, real vx, real vz) const {
+    const real dia = 2 * r;
+    const real vol = real(M_PI) / 6 * dia * dia * dia;
+    const Force2 f = drag_force(drag_constants(drag, dia), real(0) - vx, -vz);
+    return {f.x, f.z + vol * rho_g};
+  }
+};
+
+// Inline for the uniform part of the grid (where the grains are); a search above it.
+inline std::size_t Wind::cell_of(real zeta) const {
   if (zeta <= z_bottom_) return 0;
-  if (zeta < z_[n_uniform_ - 1]) return std::min(n - 2, static_cast<std::size_t>((zeta - z_bottom_) / cfg_.dz));
+  if (zeta < z_uniform_top_) return std::min(z_.size() - 2, static_cast<std::size_t>((zeta - z_bottom_) * inv_dz_));
+  return cell_above_uniform(zeta);
+}
+
+std::size_t Wind::cell_above_uniform(real zeta) const {
+  const std::size_t n = z_.size();
   if (zeta >= z_[n - 1]) return n - 2;
   return static_cast<std::size_t>(std::upper_bound(z_.begin(), z_.end(), zeta) - z_.begin()) - 1;
 }
 
-Force2 Wind::fluid_force(const Grains& g, std::size_t i, real* slope, real* intercept, real* volume,
-                         real* applied) const {
+void Wind::update_cell_fluid() {
+  const std::size_t n = z_.size();
+  cell_fluid_.resize(2 * (n - 1));
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    cell_fluid_[2 * k] = real(0.5) * (u_[k] + u_[k + 1]);
+    cell_fluid_[2 * k + 1] = dtau_f_[k];
+  }
+}
+
+Force2 Wind::column_force(const Grains& g, std::size_t i, real zeta, real* slope, real* intercept, real* volume,
+                          real* applied) const {
   const real r = g.radius[i], dia = 2 * r;
   const real vol = real(M_PI) / 6 * dia * dia * dia;
-  const real zeta =
-      g.z[i] - (cfg_.bed_following ? bed_elevation_at(bed_z_.data(), bed_z_.size(), lx_, g.x[i]) : 0);
-  const real buoyancy = vol * fluid_.rho_f * gravity_;
-  if (!(zeta + r > z_bottom_ && zeta - r < z_.back())) {  // below the column (u = 0) or above it
-    const Force2 drag = drag_force(drag_, dia, (zeta > z_bottom_ ? u_.back() : 0) - g.vx[i], -g.vz[i]);
+  const real buoyancy = vol * (fluid_.rho_f * gravity_);  // as Deep::force
+  const DragConstants dc = drag_constants(drag_, dia);
+  const real z_top = z_.back();
+  if (!(zeta + r > z_bottom_ && zeta - r < z_top)) {  // below the column (u = 0) or above it
+    const Force2 drag = drag_force(dc, (zeta > z_bottom_ ? u_.back() : 0) - g.vx[i], -g.vz[i]);
     return {drag.x, drag.z + buoyancy};
   }
   // The grain sees the fluid velocity averaged over its volume, cell by cell (u = 0 for the part
   // below the column). That is the velocity at its centre to O(d^2 u''), and it makes the
   // linearised drag binned per cell below exactly the drag the coupled solve integrates.
+  // The slab volume of cell k is cut(z_k+1 - zeta) - cut(z_k - zeta): one evaluation per plane.
   const std::size_t k0 = cell_of(zeta - r), k1 = cell_of(zeta + r);
+  const SphereCut cut(r);
+  const real* zk = z_.data();
+  const real* cf = cell_fluid_.data();
   // The slab volumes are needed twice (here and for the binning below): kept for up to
   // kMaxCachedCells cells, recomputed beyond (only with a grid much finer than the grains).
   real parts[kMaxCachedCells];
   const bool cached = k1 - k0 < kMaxCachedCells;
-  real u = 0, dtau = 0, inside = 0;
-  for (std::size_t k = k0; k <= k1; ++k) {
-    const real part = sphere_slab_volume(zeta, r, z_[k], z_[k + 1]);
+  // The planes z_k0+1 .. z_k1 cut the sphere (to rounding): only the first and the last need the
+  // clamp.
+  real u = 0, dtau = 0;
+  real below = cut(zk[k0] - zeta);
+  auto take = [&](std::size_t k, real next) {  // cell k, from `below` to the plane cut at `next`
+    const real part = next - below;
+    below = next;
     if (cached) parts[k - k0] = part;
-    u += part * real(0.5) * (u_[k] + u_[k + 1]);
-    dtau += part * dtau_f_[k];
-    inside += part;
-  }
-  // The part above the top node sees the wind there (the part below the column, none).
-  u += std::max<real>(0, vol - inside - sphere_slab_volume(zeta, r, zeta - r, z_bottom_)) * u_.back();
+    u += part * cf[2 * k];
+    dtau += part * cf[2 * k + 1];
+  };
+  for (std::size_t k = k0; k < k1; ++k) take(k, cut.inside(zk[k + 1] - zeta));
+  take(k1, cut(zk[k1 + 1] - zeta));
+  // The part above the top node sees the wind there (the part below the column, none); `below` is
+  // now the cut at z_k1+1, exactly cut(r) unless the grain reaches above the top node.
+  u += (cut(r) - below) * u_.back();
   u /= vol;
   const real dux = u - g.vx[i], duz = -g.vz[i];
-  const Force2 drag = drag_force(drag_, dia, dux, duz);
+  const DragAndSlope ds = drag_force_and_slope(dc, dux, duz);
   // Horizontal Archimedes force: the stress gradient integrated over the grain's volume.
-  const real fx = drag.x + dtau;
-  const real s = drag_force_slope(drag_, dia, dux, duz), b = drag.x - s * u;
-  for (std::size_t k = k0; k <= k1; ++k) {
-    const real part = cached ? parts[k - k0] : sphere_slab_volume(zeta, r, z_[k], z_[k + 1]);
-    const real f = part / vol;
-    slope[k] += f * s;
-    intercept[k] += f * b;
-    volume[k] += part;
-    if (applied) applied[k] += f * fx;
+  const real fx = ds.force.x + dtau;
+  const real s = ds.slope, b = ds.force.x - s * u;
+  // Binned per unit volume of the grain.
+  const real inv_vol = 1 / vol;
+  const real sv = s * inv_vol, bv = b * inv_vol, fv = fx * inv_vol;
+  if (cached) {
+    if (applied) {
+      for (std::size_t k = k0; k <= k1; ++k) {
+        const real part = parts[k - k0];
+        slope[k] += part * sv;
+        intercept[k] += part * bv;
+        volume[k] += part;
+        applied[k] += part * fv;
+      }
+    } else {
+      for (std::size_t k = k0; k <= k1; ++k) {
+        const real part = parts[k - k0];
+        slope[k] += part * sv;
+        intercept[k] += part * bv;
+        volume[k] += part;
+      }
+    }
+  } else {
+    real lo = cut(zk[k0] - zeta);
+    for (std::size_t k = k0; k <= k1; ++k) {
+      const real hi = cut(zk[k + 1] - zeta);
+      const real part = hi - lo;
+      lo = hi;
+      slope[k] += part * sv;
+      intercept[k] += part * bv;
+      volume[k] += part;
+      if (applied) applied[k] += part * fv;
+    }
   }
-  return {fx, drag.z + buoyancy};
+  return {fx, ds.force.z + buoyancy};
+}
+
+Wind::Deep Wind::deep_params() const {
+  return {bed_z_.data(), bed_z_.size(), static_cast<real>(bed_z_.size()) / lx_, cfg_.bed_following, z_bottom_,
+          drag_, fluid_.rho_f * gravity_};
 }
 
 void Wind::apply_forces(Grains& g) {
   const std::size_t n = g.size();
+  const Deep deep = deep_params();
   // Grains [begin, end), their linearised drag binned into the given cell sums.
-  auto block = [&](std::size_t begin, std::size_t end, real* slope, real* intercept, real* volume, real* applied) {
+  auto block = [&, deep](std::size_t begin, std::size_t end, real* slope, real* intercept, real* volume,
+                         real* applied) {
+    const std::uint8_t* fixed = g.fixed.data();
+    const real *x = g.x.data(), *z = g.z.data(), *vx = g.vx.data(), *vz = g.vz.data(), *radius = g.radius.data();
+    real *fx = g.fx.data(), *fz = g.fz.data();
     for (std::size_t i = begin; i < end; ++i) {
-      if (g.fixed[i]) continue;
-      const Force2 f = fluid_force(g, i, slope, intercept, volume, applied);
-      g.fx[i] += f.x;
-      g.fz[i] += f.z;
+      if (fixed[i]) continue;
+      const real zeta = deep.zeta(x[i], z[i]);
+      const Force2 f = zeta + radius[i] <= deep.z_bottom
+                           ? deep.force(radius[i], vx[i], vz[i])
+                           : column_force(g, i, zeta, slope, intercept, volume, applied);
+      fx[i] += f.x;
+      fz[i] += f.z;
     }
   };
   const int nt = team_size_for(n);
@@ -272,8 +378,13 @@ void Wind::apply_forces(Grains& g) {
 }
 
 void Wind::sample_all(const Grains& g, real w) {
-  for (std::size_t i = 0; i < g.size(); ++i)
-    if (!g.fixed[i]) fluid_force(g, i, slope_sum_.data(), intercept_sum_.data(), volume_sum_.data(), nullptr);
+  const Deep deep = deep_params();
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (g.fixed[i]) continue;
+    const real zeta = deep.zeta(g.x[i], g.z[i]);
+    if (zeta + g.radius[i] > deep.z_bottom)  // the grains below the column bin nothing
+      column_force(g, i, zeta, slope_sum_.data(), intercept_sum_.data(), volume_sum_.data(), nullptr);
+  }
   steps_since_solve_ = 1;
   fold(w);
 }
@@ -336,6 +447,7 @@ void Wind::solve() {
   // d tau_f / dz per cell, for the horizontal Archimedes force.
   for (std::size_t k = 0; k + 1 < n; ++k) dtau_f_[k] = (tau_f_[k + 1] - tau_f_[k]) / (z_[k + 1] - z_[k]);
   dtau_f_[n - 1] = 0;
+  update_cell_fluid();
   ++solves_;
 }
 

@@ -83,20 +83,30 @@ class Wind {
 
  private:
   std::size_t cell_of(real zeta) const;  // fluid cell [z_k, z_k+1) holding zeta (clamped)
-  // Fluid force on free grain i (drag, Archimedes). Bins its linearised horizontal drag
-  // (slope S, intercept B) and its volume over the cells it spans, in proportion to its volume
-  // in each (the coupled solve, physics/coupled_column.hpp, needs them).
+  std::size_t cell_above_uniform(real zeta) const;  // the same, for zeta >= z_uniform_top_
+  // Fluid force on free grain i (drag, Archimedes) at height zeta = z - Z(x) above the bed, for
+  // any grain (apply_forces takes a shortcut, Deep, for those wholly below the column). Bins its
+  // linearised horizontal drag (slope S, intercept B) and its volume over the cells it spans, in
+  // proportion to its volume in each (the coupled solve, physics/coupled_column.hpp, needs them).
   // applied (may be null): the actual horizontal force, binned the same way.
-  Force2 fluid_force(const Grains& g, std::size_t i, real* slope, real* intercept, real* volume,
-                     real* applied) const;
+  Force2 column_force(const Grains& g, std::size_t i, real zeta, real* slope, real* intercept, real* volume,
+                      real* applied) const;
+  struct Deep;  // zeta, and the force on a grain below the column (wind.cpp)
+  Deep deep_params() const;
   // The instantaneous linearised drag of the grains as they are, folded in with weight w.
   void sample_all(const Grains& g, real w);
   void fold(real w);
   void measure_bed(const Grains& g, bool first);
   static constexpr int kStartIterations = 6;  // Newton iterations of the start-up solve
-  static constexpr std::size_t kMaxCachedCells = 64;  // slab volumes kept per grain in fluid_force
+  static constexpr std::size_t kMaxCachedCells = 64;  // slab volumes kept per grain in column_force
   real z_bottom_ = 0;
+  real inv_dz_ = 0;  // 1 / cfg_.dz
+  real z_uniform_top_ = 0;  // z_[n_uniform_ - 1], the top of the uniform part
   void solve();
+  // Derived from u_ and dtau_f_ after each solve (and on restore): per cell k, the mean of u at its
+  // two nodes and d tau_f / dz, interleaved (2k, 2k + 1) for column_force.
+  void update_cell_fluid();
+  std::vector<real> cell_fluid_;
   template <class Self, class F>
   static void node_arrays(Self& w, F&& f);  // the per-node state arrays, by name
 

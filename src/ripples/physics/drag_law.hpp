@@ -3,7 +3,8 @@
 //   drag:       f = (pi/8) rho_f D^2 C_d(R_u) |u - u_p| (u - u_p),   R_u = |u - u_p| D / nu,
 //               C_d = (sqrt(C_inf) + sqrt(R_c' / R_u))^2, C_inf = 0.5, R_c' = 24
 //               (Ferguson & Church 2004 form). C_d |u - u_p| = (sqrt(C_inf |du|) + sqrt(R_c' nu/D))^2
-//               has no singularity at zero slip, which is how it is evaluated here.
+//               has no singularity at zero slip, which is how it is evaluated here (expanded:
+//               see drag_force_and_slope).
 //   Archimedes: (pi/6) D^3 rho_f g upward (buoyancy) and (pi/6) D^3 d(tau_f)/dz along x.
 // Pure functions: callable from host and CUDA code alike.
 #pragma once
@@ -25,22 +26,59 @@ struct Force2 {
   real x, z;
 };
 
+// The law as evaluated: two square roots per grain for the drag and its slope together. With
+// q = sqrt(c_inf |du|) + sqrt(s), s = r_c nu / D (the Stokes part), t = 2 sqrt(c_inf s |du|):
+//   q^2 = c_inf |du| + t + s,
+//   drag  = pre q^2 du,   pre = (pi/8) rho_f D^2,
+//   slope = d(drag_x)/du_x = pre q^2 + pre q sqrt(c_inf) du_x^2 / |du|^(3/2)
+//         = pre q^2 + pre (du_x^2 / |du|) (c_inf + t / (2 |du|))      (pre q^2 at du = 0).
+// All terms are positive: no cancellation. The constants of one diameter (drag_constants: no
+// square root) are computed once per grain.
+struct DragConstants {
+  real pre;     // (pi/8) rho_f D^2
+  real c_inf;   // c_inf
+  real stokes;  // r_c nu / D
+  real cross;   // 4 c_inf r_c nu / D
+};
+
+RIPPLES_HD inline DragConstants drag_constants(const DragParams& p, real dia) {
+  const real stokes = p.r_c * p.nu / dia;
+  return {real(M_PI) / 8 * p.rho_f * dia * dia, p.c_inf, stokes, 4 * p.c_inf * stokes};
+}
+
+struct DragAndSlope {
+  Force2 force;
+  real slope;
+};
+
+// The drag at slip (dux, duz) = u_fluid - u_grain and its slope d(drag_x)/du_x.
+RIPPLES_HD inline DragAndSlope drag_force_and_slope(const DragConstants& c, real dux, real duz) {
+  const real slip = std::sqrt(dux * dux + duz * duz);
+  const real t = std::sqrt(c.cross * slip);
+  const real coef = c.pre * (c.c_inf * slip + t + c.stokes);  // pre q^2, times the slip vector
+  real slope = coef;
+  if (slip > 0) {
+    const real inv = 1 / slip;
+    slope += c.pre * (dux * dux * inv) * (c.c_inf + real(0.5) * t * inv);
+  }
+  return {{coef * dux, coef * duz}, slope};
+}
+
+// The drag alone.
+RIPPLES_HD inline Force2 drag_force(const DragConstants& c, real dux, real duz) {
+  const real slip = std::sqrt(dux * dux + duz * duz);
+  const real coef = c.pre * (c.c_inf * slip + std::sqrt(c.cross * slip) + c.stokes);
+  return {coef * dux, coef * duz};
+}
+
 // Drag on a grain of diameter dia with slip (dux, duz) = u_fluid - u_grain.
 RIPPLES_HD inline Force2 drag_force(const DragParams& p, real dia, real dux, real duz) {
-  const real slip = std::sqrt(dux * dux + duz * duz);
-  const real root = std::sqrt(p.c_inf * slip) + std::sqrt(p.r_c * p.nu / dia);
-  const real coef = real(M_PI) / 8 * p.rho_f * dia * dia * root * root;  // times slip vector
-  return {coef * dux, coef * duz};
+  return drag_force(drag_constants(p, dia), dux, duz);
 }
 
 // d(drag_x)/du_x: the change of the horizontal drag with the fluid velocity, at slip (dux, duz).
 RIPPLES_HD inline real drag_force_slope(const DragParams& p, real dia, real dux, real duz) {
-  const real slip = std::sqrt(dux * dux + duz * duz);
-  const real sc = std::sqrt(p.c_inf * slip), a = std::sqrt(p.r_c * p.nu / dia);
-  const real pre = real(M_PI) / 8 * p.rho_f * dia * dia;
-  const real coef = pre * (sc + a) * (sc + a);
-  if (slip <= 0) return coef;
-  return coef + pre * (sc + a) * std::sqrt(p.c_inf) * dux * dux / (slip * std::sqrt(slip));
+  return drag_force_and_slope(drag_constants(p, dia), dux, duz).slope;
 }
 
 // Settling velocity in still fluid from this drag law: the weight less buoyancy,
