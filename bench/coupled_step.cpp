@@ -167,6 +167,7 @@ int main(int argc, char** argv) {
   const Wind& wind = *sim->wind();
   const TransportDiagnosticsParams dp = make_diagnostics_params(cfg, measure.phi_b, measure.surface);  // as a run
   TransportDiagnostics diag(dp, sim->grains());
+  sim->on_reorder([&](std::span<const std::uint32_t> order) { diag.reorder(order); });  // as a run's recorder
   const std::uint64_t every = cfg.diagnostics.every;
   fmt::print("[{}] {} grains ({} free), L_x = {} d, {} fluid nodes, dt = {:.3g}, {} thread(s), u_* = {}, "
              "q_s = {:.3g} d sqrt(g d) at the start of the timing\n",

@@ -6,15 +6,28 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "ripples/analysis/bed_profile.hpp"
+#include <fmt/format.h>
+
 #include "ripples/core/box.hpp"
 #include "ripples/io/checkpoint.hpp"
+#include "ripples/physics/sphere_slab.hpp"
 
 namespace ripples {
 
 namespace {
 constexpr real kNaN = std::numeric_limits<real>::quiet_NaN();
 real volume_of(real radius) { return real(4) / 3 * std::numbers::pi_v<real> * radius * radius * radius; }
+// std::fmax without its call (glibc's is not inlined): the larger of the two, the other one where
+// one is NaN. The same value as std::fmax, up to the sign of a zero.
+inline real max_of(real a, real b) { return a > b || b != b ? a : b; }
+// static_cast<std::ptrdiff_t>(std::floor(x)), without floor's call where |x| < 2^52.
+inline std::ptrdiff_t floor_index(real x) {
+  if (std::fabs(x) < real(0x1p52)) {
+    const auto t = static_cast<std::ptrdiff_t>(x);  // towards zero
+    return static_cast<real>(t) > x ? t - 1 : t;
+  }
+  return static_cast<std::ptrdiff_t>(std::floor(x));
+}
 }  // namespace
 
 std::vector<real> log_bin_edges(real lo, real hi, std::size_t bins) {
@@ -38,6 +51,11 @@ std::complex<real> project_mode(std::span<const real> f, real length, std::size_
   return {2 * re / static_cast<real>(n), 2 * im / static_cast<real>(n)};
 }
 
+TransportDiagnostics::Quotient::Quotient(real divisor) : d(divisor), inv(1 / divisor) {
+  int e = 0;
+  product = std::isnormal(d) && std::isnormal(inv) && std::frexp(d, &e) == real(0.5);
+}
+
 TransportDiagnostics::TransportDiagnostics(const TransportDiagnosticsParams& p, const Grains& g) : p_(p) {
   if (!(p.lx > 0 && p.phi_b > 0 && p.dz > 0 && p.z_max > 0 && p.level_step > 0 && p.levels >= 1 && p.x_bin > 0))
     throw std::invalid_argument("TransportDiagnostics: lx, phi_b, dz, z_max, level_step, x_bin must be > 0, levels >= 1");
@@ -45,6 +63,9 @@ TransportDiagnostics::TransportDiagnostics(const TransportDiagnosticsParams& p, 
   if (!(p.lx / p.x_bin <= 1e5)) throw std::invalid_argument("TransportDiagnostics: more than 1e5 bins along x (x_bin)");
   nx_ = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(p.lx / p.x_bin)));
   dx_ = p.lx / static_cast<real>(nx_);
+  by_dx_ = Quotient(dx_);
+  by_step_ = Quotient(p.level_step);
+  by_dz_ = Quotient(p.dz);
   length_edges_ = log_bin_edges(p.length_min, p.length_max, p.length_bins);
   height_edges_ = log_bin_edges(p.height_min, p.height_max, p.height_bins);
   inv_log_length_ = static_cast<real>(p.length_bins) / std::log(p.length_max / p.length_min);
@@ -56,7 +77,8 @@ TransportDiagnostics::TransportDiagnostics(const TransportDiagnosticsParams& p, 
   for (std::size_t i = 0; i < n; ++i) below_[i] = static_cast<std::uint32_t>(levels_below(g.z[i]));
   // Grains already above a level at the start are in no hop we saw begin.
   x_up_.assign(n * L, kNaN);
-  apex_.assign(n * L, kNaN);
+  seg_.assign(n * L, kNaN);
+  top_.assign(n, kNaN);
   phi_.assign(nz_, 0);
   flux_.assign(nz_, 0);
   vf_.assign(nz_, 0);
@@ -77,12 +99,13 @@ TransportDiagnostics::TransportDiagnostics(const TransportDiagnosticsParams& p, 
 }
 
 real TransportDiagnostics::wrap_x(real x) const {
+  if (x > 0 && x < p_.lx) return x;  // (x / lx < 1 there, floor 0: the same as below)
   const real w = x - p_.lx * std::floor(x / p_.lx);
   return w >= p_.lx || w < 0 ? 0 : w;
 }
 
 std::size_t TransportDiagnostics::x_bin_of(real x) const {
-  return std::min(static_cast<std::size_t>(wrap_x(x) / dx_), nx_ - 1);
+  return std::min(static_cast<std::size_t>(by_dx_.of(wrap_x(x))), nx_ - 1);
 }
 
 void TransportDiagnostics::add_segment(real a, real b, real w, real* out) const {
@@ -98,7 +121,7 @@ void TransportDiagnostics::add_segment(real a, real b, real w, real* out) const 
   real piece = std::min(r, static_cast<real>(j + 1) * dx_ - s);
   while (r > 0) {
     piece = std::fmax(piece, 0);
-    out[j] += w * piece / dx_;
+    out[j] += by_dx_.of(w * piece);
     r -= piece;
     j = j + 1 == nx_ ? 0 : j + 1;
     piece = std::min(r, dx_);
@@ -106,7 +129,7 @@ void TransportDiagnostics::add_segment(real a, real b, real w, real* out) const 
 }
 
 std::size_t TransportDiagnostics::levels_below(real z) const {
-  const real k = std::floor((z - p_.level_min) / p_.level_step) + 1;
+  const real k = std::floor(by_step_.of(z - p_.level_min)) + 1;
   if (!(k > 0)) return 0;
   return k >= static_cast<real>(p_.levels) ? p_.levels : static_cast<std::size_t>(k);
 }
@@ -117,12 +140,10 @@ std::size_t TransportDiagnostics::log_bin(real v, real lo, real inv_log_step, st
   return b >= static_cast<real>(bins) ? bins - 1 : static_cast<std::size_t>(b);
 }
 
-void TransportDiagnostics::land(std::size_t i, std::size_t k, real volume, real xu) {
-  const std::size_t L = p_.levels;
-  const real x_up = x_up_[i * L + k];
-  x_up_[i * L + k] = kNaN;
+void TransportDiagnostics::land(std::size_t i, std::size_t k, real volume, real xu, real apex) {
+  const real x_up = x_up_[i * p_.levels + k];
   if (x_up != x_up) return;  // no take-off seen
-  const real l = xu - x_up, h = apex_[i * L + k] - p_.level(k);
+  const real l = xu - x_up, h = apex - p_.level(k);
   const std::size_t pop = h < p_.reptation_height ? kReptation : kSaltation;
   ero_[k * 2 + pop] += volume;
   dep_[k * 2 + pop] += volume;
@@ -144,10 +165,18 @@ real TransportDiagnostics::sample(const Grains& g, real dt) {
   const std::size_t n = g.size(), L = p_.levels;
   if (n != x_prev_.size()) throw std::invalid_argument("TransportDiagnostics::sample: the number of grains changed");
   const real inv_dz = 1 / p_.dz;
+  const auto nbins = static_cast<std::ptrdiff_t>(nz_);
+  std::fill(vf_tmp_.begin(), vf_tmp_.end(), 0);
   real q = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const real vol = volume_of(g.radius[i]);
     const std::size_t xb = x_bin_of(g.x[i]);
+    {  // The volume fraction, fixed grains too, as accumulate_volume_fraction (analysis/bed_profile.hpp) sums it
+      const real zc = g.z[i], r = g.radius[i];
+      const std::ptrdiff_t k0 = floor_index(by_dz_.of(zc - r)), k1 = floor_index(by_dz_.of(zc + r));
+      for (std::ptrdiff_t k = k0 > 0 ? k0 : 0; k <= k1 && k < nbins; ++k)
+        vf_tmp_[k] += sphere_slab_volume(zc, r, k * p_.dz, (k + 1) * p_.dz);
+    }
     if (g.fixed[i]) {
       xvol_[levels_below(g.z[i]) * nx_ + xb] += vol * dt;
       continue;
@@ -156,7 +185,7 @@ real TransportDiagnostics::sample(const Grains& g, real dt) {
     const real zb = std::floor(g.z[i] * inv_dz);
     if (zb >= 0 && zb < static_cast<real>(nz_)) {
       const auto b = static_cast<std::size_t>(zb);
-      phi_[b] += vol * std::fmax(g.vz[i], 0) * dt;
+      phi_[b] += vol * max_of(g.vz[i], 0) * dt;
       flux_[b] += vol * g.vx[i] * dt;
     }
     q += vol * g.vx[i];
@@ -165,19 +194,31 @@ real TransportDiagnostics::sample(const Grains& g, real dt) {
     x_prev_[i] = g.x[i];
     const real xu = x_unwrapped_[i], z = g.z[i];
     const std::size_t before = below_[i], now = levels_below(z);
-    if (now > before) {
-      for (std::size_t k = before; k < now; ++k) x_up_[i * L + k] = xu, apex_[i * L + k] = z;
-    } else if (now < before) {
-      for (std::size_t k = now; k < before; ++k) land(i, k, vol, xu);
+    if (now == before) {  // no crossing: z joins the windows of all the levels under the grain
+      if (now > 0) top_[i] = max_of(top_[i], z);
+    } else {
+      real* const x_up = x_up_.data() + i * L;
+      real* const seg = seg_.data() + i * L;
+      if (now > before) {  // take-offs at before .. now - 1: the lower ones' segments are empty
+        if (before > 0) seg[before - 1] = top_[i];
+        for (std::size_t k = before; k < now; ++k) x_up[k] = xu, seg[k] = kNaN;
+        top_[i] = z;
+      } else {  // landings at now .. before - 1, from the top down (the levels' sums are apart)
+        real apex = top_[i];
+        for (std::size_t k = before; k-- > now;) {
+          if (k + 1 < before) apex = max_of(apex, seg[k]);
+          land(i, k, vol, xu, apex);
+        }
+        // Level now - 1 is on top: its segment now runs to this sample.
+        if (now > 0) top_[i] = max_of(max_of(seg[now - 1], apex), z);
+      }
+      below_[i] = static_cast<std::uint32_t>(now);
     }
-    for (std::size_t k = 0; k < now; ++k) apex_[i * L + k] = std::fmax(apex_[i * L + k], z);
-    below_[i] = static_cast<std::uint32_t>(now);
     xbelow_[now * nx_ + xb] += vol * g.vx[i] * dt;
     xvol_[now * nx_ + xb] += vol * dt;
   }
-  std::fill(vf_tmp_.begin(), vf_tmp_.end(), 0);
-  accumulate_volume_fraction(g, p_.lx, p_.dz, true, [&](std::size_t i) { return g.z[i]; }, vf_tmp_);
-  for (std::size_t b = 0; b < nz_; ++b) vf_[b] += vf_tmp_[b] * dt;
+  const real bin_volume = p_.lx * 1 * p_.dz;
+  for (std::size_t b = 0; b < nz_; ++b) vf_[b] += vf_tmp_[b] / bin_volume * dt;
   q /= p_.phi_b * p_.lx;
   q_sum_ += q * dt;
   duration_ += dt;
@@ -199,11 +240,13 @@ void TransportDiagnostics::reorder(std::span<const std::uint32_t> order) {
   permute(x_prev_, order, scratch_);
   permute(x_unwrapped_, order, scratch_);
   permute(below_, order, scratch_u32_);
-  for (auto* v : {&x_up_, &apex_}) {
-    scratch_.resize(n * L);
+  permute(top_, order, scratch_);
+  for (auto* v : {&x_up_, &seg_}) {  // the meaningful part of each row only: k < below_
+    scratch_rows_.resize(n * L);
     for (std::size_t k = 0; k < n; ++k)
-      std::copy_n(v->begin() + static_cast<std::ptrdiff_t>(order[k] * L), L, scratch_.begin() + static_cast<std::ptrdiff_t>(k * L));
-    v->swap(scratch_);
+      std::copy_n(v->begin() + static_cast<std::ptrdiff_t>(std::size_t{order[k]} * L), below_[k],
+                  scratch_rows_.begin() + static_cast<std::ptrdiff_t>(k * L));
+    v->swap(scratch_rows_);
   }
 }
 
@@ -277,13 +320,28 @@ DiagnosticsBlock TransportDiagnostics::take_block() {
   return b;
 }
 
+// The checkpoint holds the hops as one take-off x and one apex per grain and level (x_up, apex;
+// NaN at the levels above the grain), the apexes being the maxima of the segments above: the same
+// format as when every level kept its own running apex, and read back as segment maxima (the
+// apexes of the levels under a grain do not increase with the level, so that the max of the
+// apexes of k .. below - 1 is the apex of k).
 void TransportDiagnostics::save_state(StateOut& s) const {
+  const std::size_t n = x_prev_.size(), L = p_.levels;
   s.put("x_prev", std::span<const real>(x_prev_));
   s.put("x_unwrapped", std::span<const real>(x_unwrapped_));
   const std::vector<std::uint64_t> below(below_.begin(), below_.end());
   s.put("below", std::span<const std::uint64_t>(below));
-  s.put("x_up", std::span<const real>(x_up_));
-  s.put("apex", std::span<const real>(apex_));
+  std::vector<real> x_up(n * L, kNaN), apex(n * L, kNaN);
+  for (std::size_t i = 0; i < n; ++i) {
+    real a = top_[i];
+    for (std::size_t k = below_[i]; k-- > 0;) {
+      if (k + 1 < below_[i]) a = max_of(a, seg_[i * L + k]);
+      x_up[i * L + k] = x_up_[i * L + k];
+      apex[i * L + k] = a;
+    }
+  }
+  s.put("x_up", std::span<const real>(x_up));
+  s.put("apex", std::span<const real>(apex));
   s.put("duration", duration_);
   s.put("q_sum", q_sum_);
   s.put("samples", static_cast<std::uint64_t>(samples_));
@@ -291,14 +349,18 @@ void TransportDiagnostics::save_state(StateOut& s) const {
 }
 
 void TransportDiagnostics::load_state(const StateIn& s) {
-  const std::size_t n = x_prev_.size(), nl = x_up_.size();
+  const std::size_t n = x_prev_.size(), L = p_.levels, nl = x_up_.size();
   s.get("x_prev", x_prev_, n);
   s.get("x_unwrapped", x_unwrapped_, n);
   std::vector<std::uint64_t> below;
   s.get("below", below, n);
-  for (std::size_t i = 0; i < n; ++i) below_[i] = static_cast<std::uint32_t>(below[i]);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (below[i] > L) s.fail(fmt::format("below: grain {} has {} levels under it, of {} levels", i, below[i], L));
+    below_[i] = static_cast<std::uint32_t>(below[i]);
+  }
   s.get("x_up", x_up_, nl);
-  s.get("apex", apex_, nl);
+  s.get("apex", seg_, nl);  // each level's apex as its segment max: the max over k .. below - 1 is the same
+  for (std::size_t i = 0; i < n; ++i) top_[i] = below_[i] > 0 ? seg_[i * L + below_[i] - 1] : kNaN;
   duration_ = s.get_real("duration");
   q_sum_ = s.get_real("q_sum");
   samples_ = static_cast<std::size_t>(s.get_uint("samples"));

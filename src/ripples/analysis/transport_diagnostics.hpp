@@ -127,23 +127,48 @@ class TransportDiagnostics {
 
  private:
   std::size_t levels_below(real z) const;  // number of levels at or below z
-  void land(std::size_t i, std::size_t k, real volume, real xu);
+  // The hop of grain i at level k ends at unwrapped x xu; apex: its highest centre since take-off.
+  void land(std::size_t i, std::size_t k, real volume, real xu, real apex);
   static std::size_t log_bin(real v, real lo, real inv_log_step, std::size_t bins);
   real wrap_x(real x) const;
   std::size_t x_bin_of(real x) const;  // bin of x (any real: wrapped)
   // Adds w |[a, b] n bin| / dx to out[bin] for every bin, over all periodic images (b < a: -w).
   void add_segment(real a, real b, real w, real* out) const;
 
+  // x / d, computed as x * (1 / d) where 1 / d is exact (d a power of two, as the default bins
+  // and levels are): then the product is the same correctly rounded quotient.
+  struct Quotient {
+    real d = 1, inv = 1;
+    bool product = false;
+    explicit Quotient(real divisor = 1);
+    real of(real x) const { return product ? x * inv : x / d; }
+  };
+
   TransportDiagnosticsParams p_;
   std::size_t nz_ = 0, nx_ = 1;
   real dx_ = 0;
+  Quotient by_dx_, by_step_, by_dz_;
   std::vector<real> length_edges_, height_edges_;
   real inv_log_length_ = 0, inv_log_height_ = 0;
-  // Per grain.
+  // Per grain. Levels 0 .. below_ - 1 are under the grain: each is either in an open hop (its
+  // take-off x is not NaN) or was under the grain when the diagnostics started. The rows of x_up_
+  // and seg_ (levels entries per grain) hold meaningful values only there, at k < below_; the rest
+  // is never read before it is written (a take-off writes it).
+  // The apex of the hop at level k is the highest centre since the grain last crossed k upward.
+  // Those crossings are in the order of the levels (to cross k + 1 upward the grain must be above
+  // k), so the apexes are maxima over nested windows of samples: the window of level k is the
+  // samples from its crossing to that of k + 1 (its "segment") followed by the window of k + 1.
+  // Only the segment maxima are stored, seg_ for k < below_ - 1 and top_ for the highest level
+  // under the grain, whose segment is still growing; the apex at level k is the max of the
+  // segments of k .. below_ - 1. A sample that crosses no level touches top_ only (nothing at all
+  // for a grain below every level); a crossing touches the levels it crosses. Exact: the max of
+  // the same heights as one running max per level (sign of a zero aside, which no output sees).
   std::vector<real> x_prev_, x_unwrapped_;
   std::vector<std::uint32_t> below_;  // levels at or below the grain at the last sample
-  std::vector<real> x_up_, apex_;     // per grain and level: take-off x (NaN: no hop), apex
+  std::vector<real> x_up_, seg_;      // per grain and level: take-off x (NaN: none seen), segment max (NaN: empty)
+  std::vector<real> top_;             // per grain: the segment max of level below_ - 1
   std::vector<real> scratch_;         // for reorder
+  std::vector<real> scratch_rows_;    // for reorder: the rows of x_up_ and seg_
   std::vector<std::uint32_t> scratch_u32_;
   // The block sums by name (checkpoint, reset), const or not with *this.
   template <class Self>
