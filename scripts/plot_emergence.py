@@ -43,6 +43,15 @@ def config_value(f, section, key):
     raise KeyError(f"{section}.{key} not in the run's configuration")
 
 
+def save(fig, out, name):
+    """Writes the figure into out/name and closes it; returns the path."""
+    fig.tight_layout()
+    path = os.path.join(out, name)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
 def fig1(f, out, snapshot, window, zmax):
     snaps = sorted(f["snapshots"].keys())
     if not snaps:
@@ -88,10 +97,7 @@ def fig1(f, out, snapshot, window, zmax):
     axp.plot(u[m], z[m], color="C0")
     axp.set_xlabel("u / sqrt(g d)")
     axp.set_title("wind profile")
-    fig.tight_layout()
-    path = os.path.join(out, "fig1_grains_wind.png")
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    path = save(fig, out, "fig1_grains_wind.png")
     print(f"{path}: snapshot {name} at t = {t:.2f}, {int(sel.sum())} grains in x = [{x0:.0f}, {x1:.0f}] d, "
           f"profile at t = {pt[k]:.2f}, u({zmax:.0f} d) = {np.interp(zmax, z, u):.2f} sqrt(g d)")
 
@@ -136,10 +142,7 @@ def figS1(f, out):
     axw.set_ylabel("wavelength (d)")
     axw.set_title("(c) wavelength")
     axw.legend(fontsize=7)
-    fig.tight_layout()
-    path = os.path.join(out, "figS1_spacetime.png")
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    path = save(fig, out, "figS1_spacetime.png")
     print(f"{path}: {len(t)} profiles from t = {t[0]:.1f} to {t[-1]:.1f}, {len(x)} columns; "
           f"last amplitude {a['amplitude'][()][-1]:.3g} d, last dominant wavelength {a['wavelength_mode'][()][-1]:.1f} d")
 

@@ -173,13 +173,7 @@ namespace {
 
 // Z(x): bed_elevation_at (physics/bed_elevation.hpp), with n / lx computed once.
 inline real bed_elevation_scaled(const real* z_col, std::size_t n, real inv_dx, real x) {
-  real f = x * inv_dx - real(0.5);
-  if (f < 0) f += static_cast<real>(n);
-  std::size_t c = static_cast<std::size_t>(f);
-  if (c >= n) c = n - 1;
-  const real w = f - static_cast<real>(c);
-  const std::size_t c1 = c + 1 == n ? 0 : c + 1;
-  return (1 - w) * z_col[c] + w * z_col[c1];
+  return bed_elevation_at_column(z_col, n, x * inv_dx - real(0.5));
 }
 
 }  // namespace

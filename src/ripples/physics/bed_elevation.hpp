@@ -20,16 +20,21 @@ RIPPLES_HD inline void bed_elevation(const real* column_volume, std::size_t n, r
   for (std::size_t c = 0; c < n; ++c) z_out[c] = (column_volume[c] / dx - total / lx) / phi_b;
 }
 
-// Z at x by linear interpolation between column centres, periodic in x.
-RIPPLES_HD inline real bed_elevation_at(const real* z_col, std::size_t n, real lx, real x) {
-  const real dx = lx / static_cast<real>(n);
-  real f = x / dx - real(0.5);
+// Z at the fractional column coordinate f = x / dx - 1/2 (f in [-1/2, n - 1/2)): linear
+// interpolation between column centres, periodic in x.
+RIPPLES_HD inline real bed_elevation_at_column(const real* z_col, std::size_t n, real f) {
   if (f < 0) f += static_cast<real>(n);
   std::size_t c = static_cast<std::size_t>(f);
   if (c >= n) c = n - 1;
   const real w = f - static_cast<real>(c);
   const std::size_t c1 = c + 1 == n ? 0 : c + 1;
   return (1 - w) * z_col[c] + w * z_col[c1];
+}
+
+// Z at x by linear interpolation between column centres, periodic in x.
+RIPPLES_HD inline real bed_elevation_at(const real* z_col, std::size_t n, real lx, real x) {
+  const real dx = lx / static_cast<real>(n);
+  return bed_elevation_at_column(z_col, n, x / dx - real(0.5));
 }
 
 }  // namespace ripples
