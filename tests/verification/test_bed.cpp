@@ -119,32 +119,45 @@ real median_displacement(const Grains& a, const Grains& b, real lx) {
 }
 }  // namespace
 
+// A settled bed restarted with its contact history holds better than one restarted without (every
+// contact unloaded in shear, so the bed slumps until the springs load again). A bed settled to
+// bed.ke_per_grain_tolerance still creeps, and how much depends on the packing: with the history,
+// the median displacement over 5 sqrt(d/g) ranged over 1.3e-4 - 1.2e-3 d over 8 seeds (measured
+// with two summation orders of the loads), without it 1.3e-3 - 3.7e-3 d. So the test is paired,
+// over 8 packings (seeds): with the history the bed moves less in every one (were the history
+// irrelevant, each seed would be a coin toss: 1/256 to pass by chance), and the medians over the
+// seeds differ by more than 2x (measured 2.9x and 3.9x). (A bound of 5e-4 d on one packing, which
+// this test had, failed for 4 of these 8 seeds: one packing is not a measurement.)
 TEST(SavedBed, RestartWithItsContactHistoryStaysAtRest) {
-  Config cfg = small_bed(FloorKind::flat);
-  const Bed bed = pour_bed(cfg, nullptr, nullptr);
-  ASSERT_FALSE(bed.springs.empty());
-  const std::string path = ::testing::TempDir() + "/restart_bed.h5";
-  save_bed(path, bed.grains, {cfg.domain.lx, cfg.domain.height, "flat"}, bed.springs);
-  ContactSprings springs;
-  BedFileInfo info;
-  Grains loaded = load_bed(path, &info, &springs);
-  EXPECT_EQ(springs.spring, bed.springs.spring);
-  EXPECT_EQ(springs.wall_spring, bed.springs.wall_spring);
-  const SimParams params = make_sim_params(cfg, loaded);
-  // With the springs, the settled bed holds: friction already carries its share of the load.
-  Simulation with(loaded, params, springs);
-  // Without them every contact starts unloaded in shear and the bed slumps until they load again.
-  Simulation without(loaded, params);
-  while (with.time() < 5) {
-    with.step();
-    without.step();
+  std::vector<real> held, slumped;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    Config cfg = small_bed(FloorKind::flat);
+    cfg.bed.seed = seed;
+    const Bed bed = pour_bed(cfg, nullptr, nullptr);
+    ASSERT_FALSE(bed.springs.empty());
+    const std::string path = ::testing::TempDir() + "/restart_bed.h5";
+    save_bed(path, bed.grains, {cfg.domain.lx, cfg.domain.height, "flat"}, bed.springs);
+    ContactSprings springs;
+    BedFileInfo info;
+    Grains loaded = load_bed(path, &info, &springs);
+    EXPECT_EQ(springs.spring, bed.springs.spring);
+    EXPECT_EQ(springs.wall_spring, bed.springs.wall_spring);
+    const SimParams params = make_sim_params(cfg, loaded);
+    Simulation with(loaded, params, springs);
+    Simulation without(loaded, params);
+    while (with.time() < 5) {
+      with.step();
+      without.step();
+    }
+    held.push_back(median_displacement(with.grains(), loaded, cfg.domain.lx));
+    slumped.push_back(median_displacement(without.grains(), loaded, cfg.domain.lx));
+    std::printf("seed %llu: median displacement over 5 sqrt(d/g): %.3g d with the springs, %.3g d without\n",
+                static_cast<unsigned long long>(seed), held.back(), slumped.back());
+    EXPECT_LT(held.back(), slumped.back()) << "seed " << seed;
   }
-  const real held = median_displacement(with.grains(), loaded, cfg.domain.lx);
-  const real slumped = median_displacement(without.grains(), loaded, cfg.domain.lx);
-  std::printf("median displacement over 5 sqrt(d/g): %.3g d with the springs, %.3g d without\n", held,
-              slumped);
-  // Measured: 1.9e-4 d with the springs, 1.3e-3 d without. The bound 5e-4 d is a quarter of the
-  // elastic overlap of a buried contact (~2e-3 d); the factor 3 shows the history matters.
-  EXPECT_LT(held, 5e-4);
-  EXPECT_GT(slumped, 3 * held);
+  auto median = [](std::vector<real> v) {
+    std::sort(v.begin(), v.end());
+    return 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  EXPECT_GT(median(slumped), 2 * median(held));
 }

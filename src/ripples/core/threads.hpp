@@ -32,4 +32,17 @@ inline GrainBlock grain_block(std::size_t n, std::size_t t, std::size_t team) {
   return {n * t / team, n * (t + 1) / team};
 }
 
+// The calling thread's number and its team's size (0 and 1 outside a parallel region or without
+// OpenMP): inside a parallel region, grain_block(n, t, team) is its block.
+struct TeamMember {
+  std::size_t t, team;
+};
+inline TeamMember team_member() {
+#ifdef _OPENMP
+  return {static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads())};
+#else
+  return {0, 1};
+#endif
+}
+
 }  // namespace ripples

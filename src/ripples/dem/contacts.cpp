@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "ripples/core/box.hpp"
+#include "ripples/core/clones.hpp"
 #include "ripples/core/threads.hpp"
 
 namespace ripples {
@@ -89,26 +90,8 @@ struct ChunkOut {
 // Pairs k0 .. k0 + m of the list (m <= kChunkPairs; partners jj = partner + k0, springs hist =
 // history + k0), their first grains in ii. A pair whose partner is at or beyond `owned` is left
 // alone (its spring too): the serial pass does it.
-// Cloned for AVX-512 and AVX2 (chosen when the program starts, by the CPU it runs on).
-// (Not under the sanitizers, whose run-time starts after the clones' resolver runs: g++ says so
-// with __SANITIZE_*__, clang with __has_feature.)
-#if defined(__has_feature)
-#if __has_feature(thread_sanitizer) || __has_feature(address_sanitizer)
-#define RIPPLES_NO_CONTACT_CLONES
-#endif
-#endif
-#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
-#define RIPPLES_NO_CONTACT_CLONES
-#endif
-#if defined(__x86_64__) && defined(__linux__) && defined(__has_attribute) && !defined(RIPPLES_NO_CONTACT_CLONES)
-#if __has_attribute(target_clones)
-#define RIPPLES_CONTACT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
-#endif
-#ifndef RIPPLES_CONTACT_CLONES
-#define RIPPLES_CONTACT_CLONES
-#endif
-RIPPLES_CONTACT_CLONES
+// Cloned for AVX-512 and AVX2 (core/clones.hpp).
+RIPPLES_CLONES
 void pair_chunk(std::size_t m, const std::uint32_t* __restrict ii, const std::uint32_t* __restrict jj,
                 real* __restrict hist, const real* __restrict x, const real* __restrict z, const real* __restrict vx,
                 const real* __restrict vz, const real* __restrict w, const real* __restrict r, std::uint32_t owned,
@@ -283,18 +266,9 @@ ContactStats compute_floor_contacts(Grains& g, std::vector<real>& wall_history,
 #pragma omp parallel for schedule(static) if (n >= kParallelMinGrains) \
     reduction(+ : contacts) reduction(max : max_overlap)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const real overlap = g.radius[i] - g.z[i];
-    if (overlap <= 0 || g.fixed[i]) {
-      wall_history[i] = 0;
-      continue;
-    }
-    // The wall plays the part of j with n = (0, 1), r_j = 0 and no velocity.
-    const RelativeVelocity rv = relative_velocity(0, 1, g.vx[i], g.vz[i], g.radius[i], g.omega[i], 0, 0);
-    const ContactForce f = contact_force(p, overlap, rv.vn, rv.vt, wall_history[i], dt);
-    wall_history[i] = f.xi;
-    g.fx[i] -= f.ft;
-    g.fz[i] += f.fn;
-    g.torque[i] += g.radius[i] * f.ft;
+    const real overlap = floor_contact(p, dt, g.z[i], g.radius[i], g.fixed[i] != 0, g.vx[i], g.vz[i], g.omega[i],
+                                       wall_history[i], g.fx[i], g.fz[i], g.torque[i]);
+    if (overlap <= 0) continue;
     ++contacts;
     if (overlap > max_overlap) max_overlap = overlap;
   }

@@ -5,7 +5,12 @@
 // Fixed grains have zero inverse mass and inertia and never move.
 #pragma once
 
+#include <span>
+#include <vector>
+
 #include "ripples/core/grains.hpp"
+#include "ripples/dem/contacts.hpp"
+#include "ripples/physics/contact_law.hpp"
 
 namespace ripples {
 
@@ -13,5 +18,26 @@ void kick(Grains& g, real half_dt);
 void drift(Grains& g, real dt, real lx, real height);
 // Zeroes the loads and applies gravity g (along -z) to every free grain.
 void reset_forces(Grains& g, real gravity);
+
+// What the first half of the step needs besides the grains.
+struct FirstHalfParams {
+  real half_dt, dt, lx, height, gravity;
+  ContactParams contact;  // the floor contact's law; its springs advance over dt
+  real rebuild_distance;  // skin / 2: the neighbour list is stale once a grain moved farther
+};
+struct FirstHalfResult {
+  bool moved = false;  // some grain moved more than rebuild_distance from its reference position
+  ContactStats floor;  // the floor contacts at the new positions
+};
+
+// The first half of a step in one pass over the grains, each grain in turn (the five separate
+// streaming loops it replaces were a quarter of the settled bed's step: docs/performance.md):
+//   kick(dt/2); drift(dt); has it moved more than rebuild_distance from (x0, z0) (the neighbour
+//   list's positions at its last build; empty: never built, moved = true); its loads reset to
+//   gravity plus its floor contact (compute_floor_contacts) at the new position and half-step
+//   velocity. The same arithmetic as kick, drift, NeighborList::needs_rebuild, reset_forces and
+//   compute_floor_contacts called one after the other.
+FirstHalfResult first_half_step(Grains& g, const FirstHalfParams& p, std::vector<real>& wall_history,
+                                std::span<const real> x0, std::span<const real> z0);
 
 }  // namespace ripples

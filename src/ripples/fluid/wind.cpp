@@ -339,12 +339,7 @@ void Wind::apply_forces(Grains& g) {
       thread_bins_.assign(4 * cells * static_cast<std::size_t>(nt - 1), 0);
 #pragma omp parallel num_threads(nt)
     {
-#ifdef _OPENMP
-      const auto t = static_cast<std::size_t>(omp_get_thread_num());
-      const auto team = static_cast<std::size_t>(omp_get_num_threads());
-#else
-      const std::size_t t = 0, team = 1;
-#endif
+      const auto [t, team] = team_member();  // may be fewer than asked (OMP_DYNAMIC, limits)
       real *slope = slope_sum_.data(), *intercept = intercept_sum_.data(), *volume = volume_sum_.data(),
            *applied = applied_sum_.data();
       if (t > 0) {

@@ -51,6 +51,7 @@ class NeighborList {
   std::size_t pair_count() const { return partner_.size(); }
   std::uint64_t build_count() const { return builds_; }
   real cell_size() const { return cell_; }
+  real skin() const { return skin_; }
   // The positions of the last build (the list is a function of them, the radii and the fixed
   // flags: a checkpoint saves them to rebuild the same list). Empty before the first build.
   const std::vector<real>& reference_x() const { return x0_; }

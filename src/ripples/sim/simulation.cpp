@@ -200,12 +200,17 @@ ContactSprings Simulation::springs() const {
   return s;
 }
 
+// The loads in the step's order: gravity, the floor, then the pairs (first_half_step does the
+// first two in the step itself).
 void Simulation::contact_forces(real spring_dt) {
   reset_forces(g_, p_.gravity);
+  pair_forces(compute_floor_contacts(g_, wall_history_, p_.contact, spring_dt), spring_dt);
+}
+
+void Simulation::pair_forces(const ContactStats& floor, real spring_dt) {
   stats_ = compute_pair_contacts(g_, nl_, history_, p_.contact, p_.lx, spring_dt, workspace_);
-  const ContactStats wall = compute_floor_contacts(g_, wall_history_, p_.contact, spring_dt);
-  stats_.contacts += wall.contacts;
-  stats_.max_overlap = std::max(stats_.max_overlap, wall.max_overlap);
+  stats_.contacts += floor.contacts;
+  stats_.max_overlap = std::max(stats_.max_overlap, floor.max_overlap);
 }
 
 void Simulation::compute_forces(real spring_dt) {
@@ -236,12 +241,12 @@ void Simulation::step() {
 template <class Lap>
 void Simulation::advance(Lap&& lap) {
   const real half = real(0.5) * p_.dt;
-  kick(g_, half);
-  drift(g_, p_.dt, p_.lx, p_.height);
+  const FirstHalfParams first{half, p_.dt, p_.lx, p_.height, p_.gravity, p_.contact, real(0.5) * nl_.skin()};
+  const FirstHalfResult r = first_half_step(g_, first, wall_history_, nl_.reference_x(), nl_.reference_z());
   lap(&PhaseTimes::integrate);
-  if (nl_.needs_rebuild(g_)) rebuild_neighbors();
+  if (r.moved) rebuild_neighbors();
   lap(&PhaseTimes::neighbor);
-  contact_forces(p_.dt);
+  pair_forces(r.floor, p_.dt);
   lap(&PhaseTimes::contacts);
   if (wind_) wind_->apply_forces(g_);
   lap(&PhaseTimes::fluid_forces);

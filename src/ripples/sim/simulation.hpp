@@ -1,9 +1,10 @@
 // The state of a running simulation and its time step.
 //
 // One step (velocity Verlet):
-//   kick(dt/2) -> drift(dt) -> [rebuild neighbour list if a grain moved > skin/2; before it,
+//   first_half_step: kick(dt/2), drift(dt), the rebuild check, the loads reset to gravity and the
+//   floor contacts, in one pass -> [rebuild neighbour list if a grain moved > skin/2; before it,
 //   every params.sort_every steps, re-sort the grains by cell, carrying the contact history]
-//   -> reset_forces (gravity) -> pair contacts -> floor contacts -> [fluid forces] -> kick(dt/2)
+//   -> pair contacts -> [fluid forces] -> kick(dt/2)
 //   -> [wind: every n_f steps, average tau_p and Z(x), solve the fluid column]
 #pragma once
 
@@ -43,8 +44,9 @@ real choose_time_step(const Config& cfg, const Grains& g);
 SimParams make_sim_params(const Config& cfg, const Grains& g);
 
 // Wall time of each phase of the step, summed over the steps since timing was switched on
-// (Simulation::time_phases) [s]. integrate: the two half-kicks and the drift; neighbor: the
-// rebuild check, the rebuilds and the re-sorts; contacts: gravity, grain-grain and floor contacts;
+// (Simulation::time_phases) [s]. integrate: the first half step in one pass (kick, drift, the
+// rebuild check, gravity and the floor contacts: first_half_step) and the second kick; neighbor:
+// the rebuilds and the re-sorts; contacts: the grain-grain contacts;
 // fluid_forces: drag and Archimedes on every grain; fluid: Wind::end_step (the averages of tau_p
 // and Z(x), and the solve every n_f steps).
 struct PhaseTimes {
@@ -131,7 +133,8 @@ class Simulation {
 
  private:
   void compute_forces(real spring_dt);  // contact_forces, then the fluid forces
-  void contact_forces(real spring_dt);  // gravity, grain-grain and floor contacts
+  void contact_forces(real spring_dt);  // gravity, floor and grain-grain contacts
+  void pair_forces(const ContactStats& floor, real spring_dt);  // grain-grain contacts; stats_ with floor's
   template <class Lap>
   void advance(Lap&& lap);  // the step, with lap(&PhaseTimes::phase) after each phase
   // The list (its reference positions are what save_state saves); re-sorts first if sort or if due.
