@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "ripples/core/box.hpp"
+#include "ripples/core/threads.hpp"
 #include "ripples/neighbor/neighbor_list.hpp"
 #include "ripples/sim/simulation.hpp"
 
@@ -97,6 +98,49 @@ TEST(NeighborList, HistoryIsCarriedAcrossRebuilds) {
       }
     }
   EXPECT_GT(kept, 100u);
+}
+
+// From kParallelMinGrains grains the search runs in blocks of grains on threads: the same list,
+// partners in the same order, and the same carried history as on one thread.
+TEST(NeighborList, ThreadedBuildIsTheSerialBuild) {
+  const std::size_t n = static_cast<std::size_t>(kParallelMinGrains) + 1234;
+  const real lx = 400, skin = 0.3;
+  Grains g = random_grains(n, lx, 30, 11);
+  auto build = [&](int threads, Grains& grains, NeighborList& nl, std::vector<real>& history) {
+#ifdef _OPENMP
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(threads);
+#else
+    (void)threads;
+#endif
+    nl.build(grains, history);
+#ifdef _OPENMP
+    omp_set_num_threads(before);
+#endif
+  };
+  NeighborList one, two;
+  one.configure(lx, skin, 0.6);
+  two.configure(lx, skin, 0.6);
+  std::vector<real> h1, h2;
+  build(1, g, one, h1);
+  build(2, g, two, h2);
+  EXPECT_EQ(listed(two), brute_force(g, lx, skin));
+  EXPECT_EQ(one.start(), two.start());
+  EXPECT_EQ(one.partner(), two.partner());
+  EXPECT_EQ(one.first(), two.first());
+  // History: tag the pairs, move the grains, rebuild both.
+  for (std::size_t k = 0; k < h1.size(); ++k) h1[k] = h2[k] = real(k + 1);
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<real> jiggle(-0.2, 0.2);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    g.x[i] = wrap(g.x[i] + jiggle(rng), lx);
+    g.z[i] += jiggle(rng);
+  }
+  build(1, g, one, h1);
+  build(2, g, two, h2);
+  EXPECT_EQ(one.partner(), two.partner());
+  EXPECT_EQ(h1, h2);
+  EXPECT_GT(std::count_if(h2.begin(), h2.end(), [](real h) { return h != 0; }), 1000);
 }
 
 TEST(NeighborList, ListStaysCompleteBetweenRebuildsDuringARun) {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "ripples/core/box.hpp"
+#include "ripples/core/threads.hpp"
 
 namespace ripples {
 
@@ -128,52 +129,112 @@ void NeighborList::build(const Grains& g, std::vector<real>& history) {
   }
   cell_begin_.push_back(static_cast<std::uint32_t>(n));  // the end of the last cell
 
-  // 3. Half list: for each grain, the grains of higher index in the 3x3 block of cells: in each of
-  //    the three columns, the cells of rows iz-1..iz+1 are consecutive in column_cells_.
+  // 3. The grains' data in cell order (contiguous reads in the search below).
+  cell_x_data_.resize(n);
+  cell_z_data_.resize(n);
+  cell_r_data_.resize(n);
+  cell_fixed_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t j = order_[k];
+    cell_x_data_[k] = g.x[j];
+    cell_z_data_[k] = g.z[j];
+    cell_r_data_[k] = g.radius[j];
+    cell_fixed_[k] = g.fixed[j];
+  }
+
+  // 4. Half list: for each grain, the grains of higher index in the 3x3 block of cells (in each of
+  //    the three columns the cells of rows iz-1..iz+1 are consecutive, and so are their grains in
+  //    order_), partners sorted by index. Blocks of grains in parallel, each into a buffer of its
+  //    own, then copied into place: the list is the same for any number of threads.
   std::swap(start_, old_start_);
   std::swap(partner_, old_partner_);
   old_history_.swap(history);
   start_.resize(n + 1);
-  partner_.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    start_[i] = static_cast<std::uint32_t>(partner_.size());
-    const std::int64_t ix = grain_column_[i], iz = grain_row_[i];
-    const real xi = g.x[i], zi = g.z[i], ri = g.radius[i];
-    const bool fixed_i = g.fixed[i] != 0;
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-      std::int64_t cx = ix + dx;
-      if (cx < 0) cx += ncx_;
-      if (cx >= ncx_) cx -= ncx_;
-      const std::int64_t* rows = cell_row_.data();
-      const std::uint32_t cb = column_cells_[static_cast<std::size_t>(cx)], ce = column_cells_[static_cast<std::size_t>(cx) + 1];
-      std::uint32_t c = static_cast<std::uint32_t>(std::lower_bound(rows + cb, rows + ce, iz - 1) - rows);
-      for (; c < ce && rows[c] <= iz + 1; ++c) {
-        for (std::uint32_t k = cell_begin_[c]; k < cell_begin_[c + 1]; ++k) {
+  const int nt = team_size_for(n);
+  if (block_partners_.size() < static_cast<std::size_t>(nt)) block_partners_.resize(static_cast<std::size_t>(nt));
+  auto search = [&](std::size_t begin, std::size_t end, std::vector<std::uint32_t>& out) {
+    out.clear();
+    const std::int64_t* rows = cell_row_.data();
+    for (std::size_t i = begin; i < end; ++i) {
+      const auto s0 = static_cast<std::uint32_t>(out.size());
+      start_[i] = s0;  // within the block; made global below
+      const std::int64_t ix = grain_column_[i], iz = grain_row_[i];
+      const real xi = g.x[i], zi = g.z[i], ri = g.radius[i];
+      const bool fixed_i = g.fixed[i] != 0;
+      for (std::int64_t dx = -1; dx <= 1; ++dx) {
+        std::int64_t cx = ix + dx;
+        if (cx < 0) cx += ncx_;
+        if (cx >= ncx_) cx -= ncx_;
+        const std::uint32_t cb = column_cells_[static_cast<std::size_t>(cx)];
+        const std::uint32_t ce = column_cells_[static_cast<std::size_t>(cx) + 1];
+        auto c0 = static_cast<std::uint32_t>(std::lower_bound(rows + cb, rows + ce, iz - 1) - rows);
+        std::uint32_t c1 = c0;
+        while (c1 < ce && rows[c1] <= iz + 1) ++c1;
+        for (std::uint32_t k = cell_begin_[c0], ke = cell_begin_[c1]; k < ke; ++k) {
           const std::uint32_t j = order_[k];
           if (j <= i) continue;
-          if (fixed_i && g.fixed[j]) continue;  // glued grains never interact with each other
-          const real ddx = min_image(xi - g.x[j], lx_), ddz = zi - g.z[j];
-          const real cut = ri + g.radius[j] + skin_;
-          if (ddx * ddx + ddz * ddz < cut * cut) partner_.push_back(j);
+          if (fixed_i && cell_fixed_[k]) continue;  // glued grains never interact with each other
+          const real ddx = min_image(xi - cell_x_data_[k], lx_), ddz = zi - cell_z_data_[k];
+          const real cut = ri + cell_r_data_[k] + skin_;
+          if (ddx * ddx + ddz * ddz < cut * cut) out.push_back(j);
         }
       }
+      // A handful of partners: insertion sort.
+      for (std::uint32_t m = s0 + 1; m < out.size(); ++m) {
+        const std::uint32_t v = out[m];
+        std::uint32_t q = m;
+        for (; q > s0 && out[q - 1] > v; --q) out[q] = out[q - 1];
+        out[q] = v;
+      }
     }
-    std::sort(partner_.begin() + start_[i], partner_.end());
-  }
-  start_[n] = static_cast<std::uint32_t>(partner_.size());
-  first_.resize(partner_.size());
-  for (std::size_t i = 0; i < n; ++i)
-    std::fill(first_.begin() + start_[i], first_.begin() + start_[i + 1], static_cast<std::uint32_t>(i));
-
-  // 4. Carry the contact history over by merging the old and new sorted lists of each grain.
-  history.assign(partner_.size(), 0);
-  if (old_start_.size() == n + 1 && !old_history_.empty()) {
-    for (std::size_t i = 0; i < n; ++i) {
+  };
+  // 5. Carry the contact history over by merging the old and new sorted lists of each grain.
+  const bool carry = old_start_.size() == n + 1 && !old_history_.empty();
+  auto merge = [&](std::size_t begin, std::size_t end) {
+    std::fill(history.begin() + start_[begin], history.begin() + start_[end], real(0));
+    for (std::size_t i = begin; i < end; ++i) {
+      std::fill(first_.begin() + start_[i], first_.begin() + start_[i + 1], static_cast<std::uint32_t>(i));
+      if (!carry) continue;
       std::uint32_t a = old_start_[i], ae = old_start_[i + 1];
       for (std::uint32_t k = start_[i]; k < start_[i + 1] && a < ae; ++k) {
         while (a < ae && old_partner_[a] < partner_[k]) ++a;
         if (a < ae && old_partner_[a] == partner_[k]) history[k] = old_history_[a];
       }
+    }
+  };
+  auto place = [&](std::size_t begin, std::size_t end, std::uint32_t base, const std::vector<std::uint32_t>& out) {
+    for (std::size_t i = begin; i < end; ++i) start_[i] += base;
+    std::copy(out.begin(), out.end(), partner_.begin() + base);
+  };
+  if (nt == 1) {
+    search(0, n, block_partners_[0]);
+    start_[n] = static_cast<std::uint32_t>(block_partners_[0].size());
+    partner_.resize(start_[n]);
+    place(0, n, 0, block_partners_[0]);
+    first_.resize(partner_.size());
+    history.resize(partner_.size());
+    merge(0, n);
+  } else {
+#pragma omp parallel num_threads(nt)
+    {
+      const auto [t, team] = team_member();
+      const auto [begin, end] = grain_block(n, t, team);
+      search(begin, end, block_partners_[t]);
+#pragma omp barrier
+#pragma omp single
+      {
+        std::size_t total = 0;
+        for (std::size_t u = 0; u < team; ++u) total += block_partners_[u].size();
+        start_[n] = static_cast<std::uint32_t>(total);
+        partner_.resize(total);
+        first_.resize(total);
+        history.resize(total);
+      }  // (implicit barrier)
+      std::size_t base = 0;
+      for (std::size_t u = 0; u < t; ++u) base += block_partners_[u].size();
+      place(begin, end, static_cast<std::uint32_t>(base), block_partners_[t]);
+#pragma omp barrier
+      merge(begin, end);
     }
   }
 
@@ -200,7 +261,12 @@ std::size_t NeighborList::memory_bytes() const {
   return bytes(column_begin_) + bytes(column_cells_) + bytes(cell_row_) + bytes(cell_begin_) + bytes(grain_column_) +
          bytes(grain_row_) + bytes(order_) + bytes(sort_key_) +
          bytes(fill_) + bytes(start_) + bytes(partner_) + bytes(first_) + bytes(old_start_) + bytes(old_partner_) +
-         bytes(old_history_) + bytes(x0_) + bytes(z0_);
+         bytes(old_history_) + bytes(x0_) + bytes(z0_) + bytes(cell_x_data_) + bytes(cell_z_data_) +
+         bytes(cell_r_data_) + bytes(cell_fixed_) + [&] {
+           std::size_t b = 0;
+           for (const auto& v : block_partners_) b += bytes(v);
+           return b;
+         }();
 }
 
 }  // namespace ripples

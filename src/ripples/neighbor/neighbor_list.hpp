@@ -69,6 +69,11 @@ class NeighborList {
   std::vector<std::uint32_t> column_begin_, column_cells_, cell_begin_, grain_column_, order_, fill_;
   std::vector<std::int64_t> cell_row_, grain_row_;
   std::vector<std::uint64_t> sort_key_;
+  // The grains' positions, radii and fixed flags in the order of order_ (cell by cell), and each
+  // thread's block of the list while it is built.
+  std::vector<real> cell_x_data_, cell_z_data_, cell_r_data_;
+  std::vector<std::uint8_t> cell_fixed_;
+  std::vector<std::vector<std::uint32_t>> block_partners_;
   // CSR half list, and the previous one for the history merge.
   std::vector<std::uint32_t> start_, partner_, first_, old_start_, old_partner_;
   std::vector<real> old_history_;
