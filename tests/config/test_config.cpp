@@ -60,6 +60,8 @@ const std::vector<std::string> kAllKeys = {"domain.lx",
                                            "wind.u_star_over_threshold",
                                            "wind.u_threshold",
                                            "wind.ramp_time",
+                                           "wind.spin_up_u_star",
+                                           "wind.spin_up_time",
                                            "wind.solve_every",
                                            "wind.averaging_time",
                                            "wind.column_depth",
@@ -187,6 +189,8 @@ void expect_same(const Config& a, const Config& b) {
   EXPECT_EQ(a.wind.u_star_over_threshold, b.wind.u_star_over_threshold);
   EXPECT_EQ(a.wind.u_threshold, b.wind.u_threshold);
   EXPECT_EQ(a.wind.ramp_time, b.wind.ramp_time);
+  EXPECT_EQ(a.wind.spin_up_u_star, b.wind.spin_up_u_star);
+  EXPECT_EQ(a.wind.spin_up_time, b.wind.spin_up_time);
   EXPECT_EQ(a.wind.solve_every, b.wind.solve_every);
   EXPECT_EQ(a.wind.averaging_time, b.wind.averaging_time);
   EXPECT_EQ(a.wind.dz, b.wind.dz);
@@ -287,6 +291,8 @@ Config every_key_changed() {
   c.wind.u_star_over_threshold = 2.0 / 3;
   c.wind.u_threshold = 1.7;
   c.wind.ramp_time = 12.5;
+  c.wind.spin_up_u_star = 7.25;
+  c.wind.spin_up_time = 33.5;
   c.wind.solve_every = 7;
   c.wind.averaging_time = 0.5;
   c.wind.dz = 0.05;

@@ -187,6 +187,46 @@ TEST(WindTransport, FluxGrowsWithTheWind) {
   EXPECT_GT(q6.mean() - q4.mean(), 3 * std::hypot(q6.error(), q4.error()));
 }
 
+// wind.spin_up_u_star / spin_up_time: from a bed at rest, u* = 4 (3 u_th) never moves a grain (the
+// static threshold is well above u_th: docs/scaling.md), while after a spin-up at u* = 8 for
+// 20 sqrt(d/g) the same wind sustains the saltation it inherits. Neither run is kick-started.
+TEST(WindTransport, SpinUpStartsTransportThatAWeakerWindSustains) {
+  auto run = [](const WindConfig& w, real& u_during, real& u_after) {
+    Config cfg = small_case();
+    cfg.wind = w;
+    const Bed& bed = shared_bed();
+    const BedMeasure m = initial_bed_measure(cfg, bed.grains);
+    Simulation sim(Grains(bed.grains), make_sim_params(cfg, bed.grains), bed.springs);
+    sim.enable_wind(cfg.wind, m.phi_b, m.surface);
+    while (sim.time() < 10) sim.step();
+    u_during = sim.wind()->current_u_star();
+    while (sim.time() < 40) sim.step();
+    u_after = sim.wind()->current_u_star();
+    Series s;
+    while (sim.time() < 60) {
+      const real next = sim.time() + 0.5;
+      while (sim.time() < next) sim.step();
+      s.q.push_back(sediment_flux(sim.grains(), cfg.domain.lx, m.phi_b));
+    }
+    return s;
+  };
+  WindConfig spun = wind(4);
+  spun.spin_up_u_star = 8;
+  spun.spin_up_time = 20;
+  real u_during = 0, u_after = 0, v_during = 0, v_after = 0;
+  const Series with = run(spun, u_during, u_after);
+  const Series without = run(wind(4), v_during, v_after);
+  std::printf("u* = 4 over t = 40-60: q_s = %.3g +- %.2g after a spin-up at 8, %.3g +- %.2g from rest\n", with.mean(),
+              with.error(), without.mean(), without.error());
+  EXPECT_EQ(u_during, 8);
+  EXPECT_EQ(u_after, 4);
+  EXPECT_EQ(v_during, 4);
+  // From rest nothing moves (q_s of a bed at rest is its creep, ~1e-4); after the spin-up the
+  // flux is sustained, many standard errors above it (q_s(u* = 4) ~ 0.6 in docs/scaling.md).
+  EXPECT_LT(std::fabs(without.mean()), 0.01);
+  EXPECT_GT(with.mean(), 0.1);
+  EXPECT_GT(with.mean() - without.mean(), 5 * std::hypot(with.error(), without.error()));
+}
 
 // Issue 3: the coupling numerics of the defaults are converged. The fluid is solved every n_f DEM
 // steps from the grain-borne stress averaged over T_avg (MODEL.md "Time coupling"); halving both

@@ -232,6 +232,10 @@ void fields(V& v, S& s) {
   v.field("threshold_file", s.threshold_file,
           {any, "path", "threshold.toml of `ripples threshold`: sets u_threshold; to_toml writes the value and empties this"});
   v.field("ramp_time", s.ramp_time, {non_negative, "sqrt(d/g)", "u_* ramps up linearly over this time; 0: at once"});
+  v.field("spin_up_u_star", s.spin_up_u_star,
+          {non_negative, "sqrt(g d)", "wind of the spin-up (with spin_up_time): starts transport from rest; 0: none"});
+  v.field("spin_up_time", s.spin_up_time,
+          {non_negative, "sqrt(d/g)", "the wind blows at spin_up_u_star for this time, then at u_*; 0: none"});
   v.field("solve_every", s.solve_every, {at_least(1), "-", "DEM steps between fluid solves (n_f)"});
   v.field("averaging_time", s.averaging_time,
           {positive, "sqrt(d/g)", "averaging time of the grain-borne stress and the bed elevation"});
@@ -923,6 +927,12 @@ void check_wind(const WindConfig& w) {
   if (w.u_star_over_threshold > 0 && w.u_threshold <= 0)
     fail("wind.u_star_over_threshold = {} needs wind.u_threshold > 0, the threshold shear velocity "
          "in sqrt(g d) (got {})", w.u_star_over_threshold, w.u_threshold);
+  if ((w.spin_up_u_star > 0) != (w.spin_up_time > 0))
+    fail("wind.spin_up_u_star = {} and wind.spin_up_time = {}: give both (a spin-up) or neither", w.spin_up_u_star,
+         w.spin_up_time);
+  if (w.spin_up_time > 0 && w.ramp_time > 0)
+    fail("wind.spin_up_time = {} and wind.ramp_time = {}: a spin-up starts at full strength, a ramp from 0; "
+         "choose one", w.spin_up_time, w.ramp_time);
 }
 
 // A Config built in code must agree with its preset too (parse_config sets the preset's values).

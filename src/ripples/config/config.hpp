@@ -95,6 +95,11 @@ struct WindConfig {
   // then emptied like bed.csv (the effective configuration holds the value).
   std::string threshold_file;
   real ramp_time = 0;              // [sqrt(d/g)] u_* grows linearly from 0 over this time
+  // Spin-up: for the first spin_up_time the wind blows at spin_up_u_star, then at u_* (both 0:
+  // none; both > 0 or both 0). A bed at rest does not start moving below the static threshold,
+  // well above u_th: a stronger wind first sets saltation going, then the run's own wind takes over.
+  real spin_up_u_star = 0;  // [sqrt(g d)]
+  real spin_up_time = 0;    // [sqrt(d/g)]
   // Coupling.
   std::uint64_t solve_every = 10;  // n_f: DEM steps between fluid solves
   real averaging_time = 4;         // [sqrt(d/g)] T_avg of tau_p and Z(x) (docs/wind.md)

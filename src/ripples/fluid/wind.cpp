@@ -89,6 +89,8 @@ void Wind::node_arrays(Self& w, F&& f) {
 void Wind::save_state(StateOut& s) const {
   s.put("u_star", params_.u_star);
   s.put("ramp_time", cfg_.ramp_time);
+  s.put("spin_up_u_star", cfg_.spin_up_u_star);
+  s.put("spin_up_time", cfg_.spin_up_time);
   s.put("phi_b", phi_b_);
   s.put("t_on", t_on_);
   s.put("u_star_now", u_star_now_);
@@ -108,6 +110,9 @@ Wind::Wind(const WindConfig& cfg, real lx, real dt, real gravity, const StateIn&
     : cfg_(cfg), params_(make_wind_params(cfg)), lx_(lx), gravity_(gravity) {
   params_.u_star = s.get_real("u_star");
   cfg_.ramp_time = s.get_real("ramp_time");
+  // (Checkpoints written before the spin-up existed have none.)
+  cfg_.spin_up_u_star = s.has("spin_up_u_star") ? s.get_real("spin_up_u_star") : 0;
+  cfg_.spin_up_time = s.has("spin_up_time") ? s.get_real("spin_up_time") : 0;
   fluid_ = {params_.rho_f(), params_.nu(), cfg.kappa, cfg.mixing_length_rc, cfg.mixing_length_seed};
   drag_ = {params_.rho_f(), params_.nu()};
   weight_ = std::min<real>(1, static_cast<real>(cfg.solve_every) * dt / cfg.averaging_time);
@@ -145,6 +150,7 @@ void Wind::discard_samples() {
 void Wind::set_u_star(real u_star) {
   params_.u_star = u_star;
   cfg_.ramp_time = 0;
+  cfg_.spin_up_time = cfg_.spin_up_u_star = 0;
 }
 
 void Wind::reset_measured_stress() {
@@ -165,6 +171,7 @@ std::vector<real> Wind::measured_tau_p() const {
 
 real Wind::u_star_at(real t) const {
   const real since = t - t_on_;
+  if (since < cfg_.spin_up_time) return cfg_.spin_up_u_star;
   if (cfg_.ramp_time <= 0 || since >= cfg_.ramp_time) return params_.u_star;
   return params_.u_star * std::max<real>(since, 0) / cfg_.ramp_time;
 }

@@ -69,6 +69,7 @@ class Wind {
   const std::vector<real>& bed_elevation() const { return bed_z_; }  // Z at column centres [d]
   real column_width() const { return lx_ / static_cast<real>(bed_z_.size()); }
   real phi_b() const { return phi_b_; }
+  real time_on() const { return t_on_; }  // when the wind was switched on (the ramp or spin-up starts there)
   real current_u_star() const { return u_star_now_; }
   // Changes the target shear velocity (from the next solve on; the ramp no longer applies).
   void set_u_star(real u_star);

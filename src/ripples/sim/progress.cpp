@@ -7,8 +7,13 @@ namespace ripples {
 ProgressMeter::ProgressMeter(std::string label, real interval_s)
     : label_(std::move(label)), interval_(interval_s) {}
 
+bool ProgressMeter::due(bool force) const {
+  if (!started_ || interval_ <= 0) return false;
+  return force || std::chrono::duration<double>(Clock::now() - last_).count() >= interval_;
+}
+
 void ProgressMeter::update(real sim_time, real t_end, std::uint64_t steps, std::size_t grains,
-                           bool force) {
+                           bool force, std::string_view note) {
   const auto now = Clock::now();
   if (!started_) {
     start_ = last_ = now;
@@ -27,9 +32,9 @@ void ProgressMeter::update(real sim_time, real t_end, std::uint64_t steps, std::
     const double left = wall / (sim_time - t0_) * (t_end - sim_time);
     eta = fmt::format(" | left {:.0f} s", left > 0 ? left : 0);
   }
-  fmt::print(stderr, "[{}] t = {:.2f}{} sqrt(d/g) | wall {:.1f} s | {:.3g} steps/s | {:.3g} particle-steps/s{}\n",
+  fmt::print(stderr, "[{}] t = {:.2f}{} sqrt(d/g) | wall {:.1f} s | {:.3g} steps/s | {:.3g} particle-steps/s{}{}\n",
              label_, sim_time, t_end > 0 ? fmt::format(" / {:.2f}", t_end) : "", wall, rate,
-             rate * static_cast<double>(grains), eta);
+             rate * static_cast<double>(grains), eta, note);
 }
 
 }  // namespace ripples

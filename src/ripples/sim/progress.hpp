@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "ripples/core/real.hpp"
 
@@ -13,8 +14,12 @@ class ProgressMeter {
  public:
   // label: what is running ("settle", "run"); interval: wall seconds between lines (0: silent).
   ProgressMeter(std::string label, real interval_s);
-  // Prints a line if interval_s has passed since the last one. t_end <= 0: no estimate of time left.
-  void update(real sim_time, real t_end, std::uint64_t steps, std::size_t grains, bool force = false);
+  // Prints a line if interval_s has passed since the last one (due()), with note appended.
+  // t_end <= 0: no estimate of time left.
+  void update(real sim_time, real t_end, std::uint64_t steps, std::size_t grains, bool force = false,
+              std::string_view note = {});
+  // Whether update() would print a line now (for a note that costs something to compute).
+  bool due(bool force = false) const;
 
  private:
   using Clock = std::chrono::steady_clock;

@@ -193,7 +193,11 @@ class Driver {
       fmt::print(stderr, "[wind] s = {:.6g}, R = {:.4g}, u_* = {:.4g} sqrt(g d) (Shields {:.4g}), rho_f = {:.4g} m/d^3, "
                  "nu = {:.4g} d sqrt(g d), phi_b = {:.3f}, bed surface at {:.2f} d{}\n",
                  w.density_ratio, w.reynolds, w.u_star, w.shields(), w.rho_f(), w.nu(), bed_.phi_b, bed_.surface,
-                 cfg_.wind.ramp_time > 0 ? fmt::format(", ramped over {} sqrt(d/g)", cfg_.wind.ramp_time) : "");
+                 cfg_.wind.ramp_time > 0 ? fmt::format(", ramped over {} sqrt(d/g)", cfg_.wind.ramp_time)
+                 : cfg_.wind.spin_up_time > 0
+                     ? fmt::format(", after a spin-up at u_* = {:.4g} for {} sqrt(d/g)", cfg_.wind.spin_up_u_star,
+                                   cfg_.wind.spin_up_time)
+                     : "");
     }
     out_ = std::make_unique<RunOutput>(res_.run_file, toml_, columns());
     make_analyzers();
@@ -256,7 +260,7 @@ class Driver {
         if (hooks.after_step) hooks.after_step(*sim_);
         checker_->after_step(*sim_);
         analyze();
-        meter.update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains);
+        if (meter.due()) meter.update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains, false, wind_note());
         if (checkpoint_due()) checkpoint();
       }
     } catch (const NumericalFault& e) {
@@ -276,7 +280,7 @@ class Driver {
       fmt::print(stderr, "[run] stopped by {} at t = {:.6g} (step {})\n", signal_name(res_.stopped_by_signal),
                  sim_->time(), sim_->step_count());
     } else {
-      meter.update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains, true);
+      meter.update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains, true, wind_note());
       if (cfg_.output.snapshot_interval > 0 && last_snapshot_step_ != sim_->step_count())
         out_->write_snapshot(sim_->step_count(), sim_->time(), sim_->grains());
       if (wind_out_) wind_out_->finish();
@@ -294,6 +298,29 @@ class Driver {
   }
 
  private:
+  // With the wind, the progress line's " | u_* ... | q_s ...", and once a warning when a wind
+  // that has been at its own strength for 50 sqrt(d/g) has never moved sand: below the static
+  // threshold a bed at rest never starts (docs/wind.md, "Starting transport"). "Never moved
+  // sand": q_s stayed under 0.02 d sqrt(g d) at every progress line, 7 times less than the weakest
+  // sustained transport measured (0.147 at u_* = 1.9 u_th, docs/scaling.md) and 5-20 times more
+  // than the creep of a settling bed (1e-3 - 4e-3).
+  std::string wind_note() {
+    const Wind* w = sim_->wind();
+    if (!w) return {};
+    const real q = sediment_flux(sim_->grains(), cfg_.domain.lx, w->phi_b());
+    const real settled = std::max(cfg_.wind.spin_up_time, cfg_.wind.ramp_time) + 50;
+    max_q_ = std::max(max_q_, std::fabs(q));
+    if (!warned_no_transport_ && max_q_ < 0.02 && sim_->time() - w->time_on() >= settled) {
+      warned_no_transport_ = true;
+      fmt::print(stderr, "[transport] warning: q_s = {:.2g} at t = {:.1f}: the wind (u_* = {:.4g}) has moved no sand. A bed "
+                 "at rest does not start moving below the static threshold, well above u_th: give the run a "
+                 "spin-up (wind.spin_up_u_star, wind.spin_up_time; docs/wind.md)\n", q, sim_->time(),
+                 w->current_u_star());
+    }
+    return fmt::format(" | u_* {:.3g} | q_s {:.3g}", w->current_u_star(), q);
+  }
+  bool warned_no_transport_ = false;
+  real max_q_ = 0;  // the largest |q_s| of the progress lines
   std::vector<std::string> columns() const {
     std::vector<std::string> c = {"time", "step", "kinetic_energy", "potential_energy", "elastic_energy",
                                   "contacts", "max_overlap"};
