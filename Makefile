@@ -21,6 +21,9 @@ ASAN_CLI ?= ^cli\.bad_
 # TSan: LLVM's libomp loads Archer, which tells TSan about OpenMP's barriers; libomp's own
 # uninstrumented internals are ignored. (g++ with libgomp: false races on every barrier.)
 TSAN_ENV = TSAN_OPTIONS=halt_on_error=1:ignore_noninstrumented_modules=1
+# The tests that run the threaded loops: contacts, fluid forces and whole steps; the first half
+# step; the neighbour build.
+TSAN_TESTS ?= test_threaded_contacts test_integrator test_neighbor_list
 FUZZ_TARGETS ?= $(patsubst fuzz/fuzz_%.cpp,%,$(wildcard fuzz/fuzz_*.cpp))
 FUZZ_SECONDS ?= 600
 
@@ -59,8 +62,8 @@ test-asan: deps
 
 test-tsan: deps
 	CC=$(CLANG_CC) CXX=$(CLANG_CXX) cmake -S . -B build-tsan $(SAN_FLAGS) -DRIPPLES_SANITIZE=thread
-	cmake --build build-tsan -j $(JOBS) --target test_threaded_contacts
-	for n in 2 3; do OMP_NUM_THREADS=$$n $(TSAN_ENV) ./build-tsan/tests/test_threaded_contacts || exit 1; done
+	cmake --build build-tsan -j $(JOBS) --target $(TSAN_TESTS)
+	for n in 2 3; do for t in $(TSAN_TESTS); do OMP_NUM_THREADS=$$n $(TSAN_ENV) ./build-tsan/tests/$$t || exit 1; done; done
 
 fuzz-build: deps
 	CC=$(CLANG_CC) CXX=$(CLANG_CXX) cmake -S . -B build-fuzz $(SAN_FLAGS) -DRIPPLES_TESTS=OFF \

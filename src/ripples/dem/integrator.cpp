@@ -153,8 +153,11 @@ FirstHalfResult first_half_step(Grains& g, const FirstHalfParams& p, std::vector
     real max_overlap = 0;
 #pragma omp parallel num_threads(nt) reduction(| : moved) reduction(+ : contacts) reduction(max : max_overlap)
     {
-      const auto [t, team] = team_member();  // may be fewer than asked (OMP_DYNAMIC, limits)
-      const auto [begin, end] = grain_block(n, t, team);
+      // (no structured bindings: clang does not let an OpenMP region's nested constructs use them)
+      const TeamMember me = team_member();  // the team may be smaller than asked (OMP_DYNAMIC, limits)
+      const std::size_t t = me.t, team = me.team;
+      const GrainBlock own = grain_block(n, t, team);
+      const std::size_t begin = own.begin, end = own.end;
       const RangeResult mine = range(begin, end);
       moved |= mine.moved;
       contacts += mine.contacts;

@@ -346,7 +346,9 @@ void Wind::apply_forces(Grains& g) {
       thread_bins_.assign(4 * cells * static_cast<std::size_t>(nt - 1), 0);
 #pragma omp parallel num_threads(nt)
     {
-      const auto [t, team] = team_member();  // may be fewer than asked (OMP_DYNAMIC, limits)
+      // (no structured bindings: clang does not let an OpenMP region's nested constructs use them)
+      const TeamMember me = team_member();  // the team may be smaller than asked (OMP_DYNAMIC, limits)
+      const std::size_t t = me.t, team = me.team;
       real *slope = slope_sum_.data(), *intercept = intercept_sum_.data(), *volume = volume_sum_.data(),
            *applied = applied_sum_.data();
       if (t > 0) {
@@ -354,7 +356,8 @@ void Wind::apply_forces(Grains& g) {
         intercept = slope + cells, volume = intercept + cells, applied = volume + cells;
         std::fill(slope, slope + 4 * cells, real(0));
       }
-      const auto [begin, end] = grain_block(n, t, team);
+      const GrainBlock own = grain_block(n, t, team);
+      const std::size_t begin = own.begin, end = own.end;
       block(begin, end, slope, intercept, volume, applied);
 #pragma omp barrier
 #pragma omp master

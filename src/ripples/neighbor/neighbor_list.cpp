@@ -217,8 +217,11 @@ void NeighborList::build(const Grains& g, std::vector<real>& history) {
   } else {
 #pragma omp parallel num_threads(nt)
     {
-      const auto [t, team] = team_member();
-      const auto [begin, end] = grain_block(n, t, team);
+      // (no structured bindings: clang does not let an OpenMP region's nested constructs use them)
+      const TeamMember me = team_member();
+      const std::size_t t = me.t, team = me.team;
+      const GrainBlock own = grain_block(n, t, team);
+      const std::size_t begin = own.begin, end = own.end;
       search(begin, end, block_partners_[t]);
 #pragma omp barrier
 #pragma omp single
