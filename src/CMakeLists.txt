@@ -35,12 +35,13 @@ if(RIPPLES_MPI)
   list(APPEND ENGINE_DEPS MPI::MPI_CXX)
 endif()
 ripples_component(ripples_engine DIRS neighbor dem fluid analysis setup sim DEPS ${ENGINE_DEPS})
-# The contact kernel and the first half step are cloned for AVX-512 and AVX2 (core/clones.hpp):
+# The contact kernel, the first half step and the fluid forces below the column are cloned for AVX-512 and AVX2 (core/clones.hpp):
 # no contraction into FMA there, so that every clone gives the plain x86-64 code's numbers bit for
 # bit. (-fno-trapping-math lets GCC compute both sides of a select: the law's, the gravity's
 # division by an inverse mass that is 0 for a fixed grain.)
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/ripples/dem/contacts.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/ripples/dem/integrator.cpp PROPERTIES COMPILE_OPTIONS
+  ${CMAKE_CURRENT_SOURCE_DIR}/ripples/dem/integrator.cpp ${CMAKE_CURRENT_SOURCE_DIR}/ripples/fluid/wind.cpp
+  PROPERTIES COMPILE_OPTIONS
   "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
 
 add_executable(ripples app/main.cpp)

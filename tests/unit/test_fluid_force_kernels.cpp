@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "ripples/fluid/wind.hpp"
@@ -217,4 +218,48 @@ TEST(WindForces, MatchTheDefinitionsGrainByGrainAndCellByCell) {
   }
   ASSERT_GT(tau_scale, 0);
   for (std::size_t c = 0; c < tau.size(); ++c) EXPECT_LE(std::fabs(tau[c] - want[c]), 1e-13L * tau_scale) << c;
+}
+
+// The same on many grains (the forces below the column are computed in a vectorised pass over
+// every grain, the others one by one: a count that is no multiple of a vector, grains of both
+// kinds interleaved, bed-following Z(x) across the periodic seam), and with Z = 0.
+TEST(WindForces, MatchTheDefinitionsOnManyGrainsOfBothKinds) {
+  for (const bool following : {true, false}) {
+    // 1003 grains over 400 d, two thirds below 3.5 d: a volume fraction below a packing's, so that
+    // the column the Wind solves at construction is a physical one.
+    const real lx = 400, height = 60, gravity = 1;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<real> u(0, 1);
+    Grains g;
+    for (int k = 0; k < 1003; ++k) {
+      const real h = k % 3 == 0 ? 0.5 + 8 * u(rng) : 0.5 + 3 * u(rng);  // a third up to the column and into it
+      g.add(0.8 + 0.4 * u(rng), lx * u(rng), h, 4 * (u(rng) - 0.5), 2 * (u(rng) - 0.5), 0, k % 17 == 0);
+    }
+    WindConfig cfg;
+    cfg.u_star = 2.5;
+    cfg.bed_following = following;
+    Wind wind(cfg, lx, height, 0.58, 3.0, 1e-3, gravity, g);
+    for (real& f : g.fx) f = 0;
+    for (real& f : g.fz) f = 0;
+    wind.apply_forces(g);
+    const DragParams p{wind.params().rho_f(), wind.params().nu()};
+    const Expected e = expected_forces(wind, g, p, lx, gravity);
+    ld scale = 0;
+    std::size_t below = 0, in_column = 0;
+    const auto& bed = wind.bed_elevation();
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      scale = std::max({scale, std::fabs(e.fx[i]), std::fabs(e.fz[i])});
+      if (g.fixed[i]) continue;
+      const real zeta = g.z[i] - bed_elevation_at(bed.data(), bed.size(), lx, g.x[i]);
+      (zeta + g.radius[i] <= wind.z()[0] ? below : in_column) += 1;
+    }
+    ASSERT_GT(below, 100u);
+    ASSERT_GT(in_column, 100u);
+    ASSERT_LT(scale, 10);  // forces of a few grain weights at most: a sane wind
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      EXPECT_LE(std::fabs(g.fx[i] - e.fx[i]), 1e-13L * scale) << "grain " << i << " at z = " << g.z[i];
+      EXPECT_LE(std::fabs(g.fz[i] - e.fz[i]), 1e-13L * scale) << "grain " << i << " at z = " << g.z[i];
+      if (g.fixed[i]) EXPECT_EQ(g.fx[i], 0) << i;
+    }
+  }
 }

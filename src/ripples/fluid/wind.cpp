@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "ripples/core/clones.hpp"
 #include "ripples/core/threads.hpp"
 #include "ripples/io/checkpoint.hpp"
 #include "ripples/physics/bed_elevation.hpp"
@@ -183,6 +184,42 @@ inline real bed_elevation_scaled(const real* z_col, std::size_t n, real inv_dx, 
   return bed_elevation_at_column(z_col, n, x * inv_dx - real(0.5));
 }
 
+// The first pass of Wind::apply_forces over grains [begin, end): zeta = z - Z(x) of every grain
+// into zeta_out, and on every free grain (im > 0) wholly below the column (zeta + r <= z_bottom)
+// the drag on its own velocity and the buoyancy, added to (fx, fz) (0 added to the others): Wind::Deep::force, and Z(x)
+// as bed_elevation_at_column, written with selects and a 32-bit column index (the same values: the
+// index is below the column count) so that GCC vectorises the loop (gathers of Z). Cloned
+// (core/clones.hpp). The grains in the column are left to the second pass, column_force.
+RIPPLES_CLONES
+void deep_forces(std::ptrdiff_t begin, std::ptrdiff_t end, const real* __restrict x, const real* __restrict z,
+                 const real* __restrict vx, const real* __restrict vz, const real* __restrict radius,
+                 const real* __restrict im, real* __restrict fx, real* __restrict fz, real* __restrict zeta_out,
+                 const real* __restrict bed_z, std::int32_t ncol, real inv_dx, bool following, real z_bottom,
+                 const DragParams drag, real rho_g) {
+  const real cols = static_cast<real>(ncol);
+  const real follow = following ? 1 : 0;  // Z(x) times 1 is Z(x), times 0 is 0: no branch in the loop
+  for (std::ptrdiff_t i = begin; i < end; ++i) {
+    real pos = x[i] * inv_dx - real(0.5);
+    pos = pos < 0 ? pos + cols : pos;
+    std::int32_t c = static_cast<std::int32_t>(pos);
+    c = c >= ncol ? ncol - 1 : c;
+    const real w = pos - static_cast<real>(c);
+    const std::int32_t c1 = c + 1 == ncol ? 0 : c + 1;
+    const real zb = follow * ((1 - w) * bed_z[c] + w * bed_z[c1]);
+    const real zeta = z[i] - zb;
+    zeta_out[i] = zeta;
+    const real r = radius[i];
+    const bool deep = (zeta + r <= z_bottom) & (im[i] > 0);
+    const real dia = 2 * r;
+    const real vol = real(M_PI) / 6 * dia * dia * dia;
+    const Force2 f = drag_force(drag_constants(drag, dia), real(0) - vx[i], -vz[i]);
+    // (Added as zero elsewhere: GCC does not vectorise two selects of the form a = c ? a + b : a.)
+    const real ax = deep ? f.x : real(0), az = deep ? f.z + vol * rho_g : real(0);
+    fx[i] += ax;
+    fz[i] += az;
+  }
+}
+
 }  // namespace
 
 // Most of the bed's grains lie wholly below the fluid column (zeta + r <= z_bottom): there u = 0,
@@ -320,17 +357,22 @@ void Wind::apply_forces(Grains& g) {
   const std::size_t n = g.size();
   const Deep deep = deep_params();
   // Grains [begin, end), their linearised drag binned into the given cell sums.
+  // Two passes: every grain's zeta and the forces below the column (deep_forces, vectorised), then
+  // the grains in the column, one by one (column_force).
+  zeta_.resize(n);
   auto block = [&, deep](std::size_t begin, std::size_t end, real* slope, real* intercept, real* volume,
                          real* applied) {
     const std::uint8_t* fixed = g.fixed.data();
-    const real *x = g.x.data(), *z = g.z.data(), *vx = g.vx.data(), *vz = g.vz.data(), *radius = g.radius.data();
+    const real* radius = g.radius.data();
     real *fx = g.fx.data(), *fz = g.fz.data();
+    deep_forces(static_cast<std::ptrdiff_t>(begin), static_cast<std::ptrdiff_t>(end), g.x.data(), g.z.data(),
+                g.vx.data(), g.vz.data(), radius, g.inv_mass.data(), fx, fz, zeta_.data(), deep.bed_z,
+                static_cast<std::int32_t>(deep.ncol), deep.inv_bed_dx, deep.bed_following, deep.z_bottom, deep.drag,
+                deep.rho_g);
     for (std::size_t i = begin; i < end; ++i) {
-      if (fixed[i]) continue;
-      const real zeta = deep.zeta(x[i], z[i]);
-      const Force2 f = zeta + radius[i] <= deep.z_bottom
-                           ? deep.force(radius[i], vx[i], vz[i])
-                           : column_force(g, i, zeta, slope, intercept, volume, applied);
+      const real zeta = zeta_[i];
+      if (fixed[i] || zeta + radius[i] <= deep.z_bottom) continue;  // fixed, or done above
+      const Force2 f = column_force(g, i, zeta, slope, intercept, volume, applied);
       fx[i] += f.x;
       fz[i] += f.z;
     }

@@ -131,6 +131,7 @@ class Wind {
   // Threaded apply_forces: the per-cell sums of threads 1.. (slope, intercept, volume, applied for
   // each, 4 x cells per thread), added to the shared sums in thread order (deterministic).
   std::vector<real> thread_bins_;
+  std::vector<real> zeta_;  // apply_forces: each grain's zeta = z - Z(x), from its first pass
 };
 
 }  // namespace ripples
