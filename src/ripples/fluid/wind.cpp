@@ -186,7 +186,7 @@ inline real bed_elevation_scaled(const real* z_col, std::size_t n, real inv_dx, 
 
 // The first pass of Wind::apply_forces over grains [begin, end): zeta = z - Z(x) of every grain
 // into zeta_out, and on every free grain (im > 0) wholly below the column (zeta + r <= z_bottom)
-// the drag on its own velocity and the buoyancy, added to (fx, fz) (0 added to the others): Wind::Deep::force, and Z(x)
+// the drag on its own velocity and the buoyancy, added to (fx, fz) (0 added to the others); Z(x)
 // as bed_elevation_at_column, written with selects and a 32-bit column index (the same values: the
 // index is below the column count) so that GCC vectorises the loop (gathers of Z). Cloned
 // (core/clones.hpp). The grains in the column are left to the second pass, column_force.
@@ -224,8 +224,8 @@ void deep_forces(std::ptrdiff_t begin, std::ptrdiff_t end, const real* __restric
 
 // Most of the bed's grains lie wholly below the fluid column (zeta + r <= z_bottom): there u = 0,
 // so no cells to visit and nothing to bin, only the drag on the grain's own velocity and the
-// buoyancy. What that needs, copied out of the Wind so that a loop storing forces keeps it in
-// registers (a store through a real* could otherwise alias the Wind's members and force reloads).
+// buoyancy (deep_forces). What that and zeta need, copied out of the Wind so that a loop storing
+// forces keeps it in registers (a store through a real* could otherwise alias the Wind's members).
 struct Wind::Deep {
   const real* bed_z;
   std::size_t ncol;
@@ -237,12 +237,6 @@ struct Wind::Deep {
 
   real zeta(real x, real z) const {
     return z - (bed_following ? bed_elevation_scaled(bed_z, ncol, inv_bed_dx, x) : 0);
-  }
-  Force2 force(real r, real vx, real vz) const {
-    const real dia = 2 * r;
-    const real vol = real(M_PI) / 6 * dia * dia * dia;
-    const Force2 f = drag_force(drag_constants(drag, dia), real(0) - vx, -vz);
-    return {f.x, f.z + vol * rho_g};
   }
 };
 

@@ -92,7 +92,7 @@ class Wind {
   // applied (may be null): the actual horizontal force, binned the same way.
   Force2 column_force(const Grains& g, std::size_t i, real zeta, real* slope, real* intercept, real* volume,
                       real* applied) const;
-  struct Deep;  // zeta, and the force on a grain below the column (wind.cpp)
+  struct Deep;  // what zeta and the forces below the column need (wind.cpp)
   Deep deep_params() const;
   // The instantaneous linearised drag of the grains as they are, folded in with weight w.
   void sample_all(const Grains& g, real w);
