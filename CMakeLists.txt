@@ -63,13 +63,13 @@ if(RIPPLES_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for every library; fuzz/ links libFuzzer
 endif()
 
-# Version and git hash in a configured header.
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE RIPPLES_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT RIPPLES_GIT_HASH)
-  set(RIPPLES_GIT_HASH "unknown")
-endif()
-configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/ripples/version.hpp @ONLY)
+# Version and git hash in a generated header, rewritten at every build (cmake/version.cmake).
+set(RIPPLES_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/ripples/version.hpp)
+set(RIPPLES_VERSION_COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DDST=${RIPPLES_VERSION_HEADER}
+    -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake)
+execute_process(COMMAND ${RIPPLES_VERSION_COMMAND})  # at configure time too: the header exists from the start
+add_custom_target(ripples_version COMMAND ${RIPPLES_VERSION_COMMAND} BYPRODUCTS ${RIPPLES_VERSION_HEADER}
+                  COMMENT "ripples version header" VERBATIM)
 
 add_subdirectory(src)
 if(RIPPLES_TESTS)

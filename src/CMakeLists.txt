@@ -35,6 +35,9 @@ if(RIPPLES_MPI)
   list(APPEND ENGINE_DEPS MPI::MPI_CXX)
 endif()
 ripples_component(ripples_engine DIRS neighbor dem fluid analysis setup sim DEPS ${ENGINE_DEPS})
+# run.cpp, run_output.cpp and checkpoint.cpp include the version header, made at every build.
+add_dependencies(ripples_io ripples_version)
+add_dependencies(ripples_engine ripples_version)
 # The contact kernel, the first half step and the fluid forces below the column are cloned for AVX-512 and AVX2 (core/clones.hpp):
 # no contraction into FMA there, so that every clone gives the plain x86-64 code's numbers bit for
 # bit. (-fno-trapping-math lets GCC compute both sides of a select: the law's, the gravity's
