@@ -119,8 +119,13 @@ def figS1(f, out):
     ax.set_title("(a) space-time diagram of the bed")
     at = a["time"][()]
     amp = a["mode_amplitude"][()]
-    mode = int(a["summary/followed_mode"][()][0]) if "summary/followed_mode" in a else 0
-    axa.semilogy(at, np.maximum(amp, 1e-6), color="C0", lw=0.8, label=f"|Z^| of mode {mode}")
+    if "summary/followed_mode" in a:
+        mode = int(a["summary/followed_mode"][()][0])
+        label = f"|Z^| of mode {mode}"
+    else:  # a run still going: each sample holds its own dominant mode (sim/bed_output.cpp)
+        mode = None
+        label = "|Z^| of each profile's dominant mode (run not finished)"
+    axa.semilogy(at, np.maximum(amp, 1e-6), color="C0", lw=0.8, label=label)
     axa.semilogy(at, a["amplitude"][()], color="0.5", lw=0.8, label="sqrt(2) rms(Z)")
     if "summary/growth_rate" in a:
         sigma, err = a["summary/growth_rate"][()][:2]
