@@ -101,6 +101,9 @@ int main(int argc, char** argv) {
   app.add_option("--label", label, "name of this build in the output");
   app.add_option("--u-star", u_star, "the wind of the timing [sqrt(g d)] (0: the default 6, no change)");
   app.add_option("--skin", cfg.neighbor.skin, "Verlet skin [d]")->capture_default_str();
+  app.add_option("--skin-max", cfg.neighbor.skin_max, "largest per-grain skin [d] (0: one skin)")->capture_default_str();
+  app.add_option("--skin-time", cfg.neighbor.skin_time, "per-grain skins: 2 |v| skin_time [sqrt(d/g)]")
+      ->capture_default_str();
   app.add_option("--sort-every", cfg.neighbor.sort_every, "neighbor.sort_every [steps]")->capture_default_str();
   app.add_option("--settle", settle, "wind time at --u-star before the timing [sqrt(d/g)]")->capture_default_str();
   CLI11_PARSE(app, argc, argv);

@@ -39,6 +39,8 @@ const std::vector<std::string> kAllKeys = {"domain.lx",
                                            "time.steps_per_contact",
                                            "time.duration",
                                            "neighbor.skin",
+                                           "neighbor.skin_max",
+                                           "neighbor.skin_time",
                                            "neighbor.sort_every",
                                            "bed.source",
                                            "bed.file",
@@ -165,6 +167,8 @@ void expect_same(const Config& a, const Config& b) {
   EXPECT_EQ(a.time.steps_per_contact, b.time.steps_per_contact);
   EXPECT_EQ(a.time.duration, b.time.duration);
   EXPECT_EQ(a.neighbor.skin, b.neighbor.skin);
+  EXPECT_EQ(a.neighbor.skin_max, b.neighbor.skin_max);
+  EXPECT_EQ(a.neighbor.skin_time, b.neighbor.skin_time);
   EXPECT_EQ(a.neighbor.sort_every, b.neighbor.sort_every);
   EXPECT_EQ(a.bed.source, b.bed.source);
   EXPECT_EQ(a.bed.file, b.bed.file);
@@ -255,6 +259,8 @@ Config every_key_changed() {
   c.contact = {4321.123456789012, 3.3, 1000.0 / 7, 0.1 + 0.2, 0.45};
   c.time = {1e-3, 40, 12.5};
   c.neighbor.skin = 0.3;
+  c.neighbor.skin_max = 1.75;
+  c.neighbor.skin_time = 0.0625;
   c.neighbor.sort_every = 250;
   c.bed.source = BedSource::grains;
   c.bed.file = "/data/beds/bed \"7\".h5";
@@ -700,7 +706,7 @@ INSTANTIATE_TEST_SUITE_P(
                 {"unknown key 'time.steps'", "allowed in [time]: dt, steps_per_contact, duration"}},
         BadCase{"Neighbor",
                 "[neighbor]\nskim = 0.1\n",
-                {"unknown key 'neighbor.skim'", "allowed in [neighbor]: skin, sort_every"}},
+                {"unknown key 'neighbor.skim'", "allowed in [neighbor]: skin, skin_max, skin_time, sort_every"}},
         BadCase{"Bed",
                 "[bed]\ngrains = 3\n",
                 {"unknown key 'bed.grains'", "allowed in [bed]: source, file, count", "grain,"}},

@@ -23,7 +23,7 @@ constexpr real kLx = 40, kHeight = 30, kGravity = 1, kDt = 1e-3;
 
 struct Case {
   Grains g;
-  std::vector<real> wall, x0, z0;
+  std::vector<real> wall, x0, z0, limit2;  // limit2: (skin_i/2)^2, per grain
 };
 
 Case random_case(std::size_t n, std::uint64_t seed) {
@@ -53,11 +53,12 @@ Case random_case(std::size_t n, std::uint64_t seed) {
     // A reference position: most grains within the rebuild distance, across the periodic seam too.
     c.x0.push_back(wrap(c.g.x.back() + 0.01 * (u(rng) - 0.5), kLx));
     c.z0.push_back(c.g.z.back() + 0.01 * (u(rng) - 0.5));
+    c.limit2.push_back(i % 2 ? 0.01 : 0.25);  // skins of 0.2 and 1 d
   }
   return c;
 }
 
-FirstHalfParams params() { return {0.5 * kDt, kDt, kLx, kHeight, kGravity, ContactParams{}, 0.1}; }
+FirstHalfParams params() { return {0.5 * kDt, kDt, kLx, kHeight, kGravity, ContactParams{}}; }
 
 // The separate operations, in the order first_half_step documents.
 FirstHalfResult reference(Case& c) {
@@ -67,7 +68,7 @@ FirstHalfResult reference(Case& c) {
   FirstHalfResult r;
   for (std::size_t i = 0; i < c.g.size(); ++i) {
     const real dx = min_image(c.g.x[i] - c.x0[i], kLx), dz = c.g.z[i] - c.z0[i];
-    r.moved = r.moved || dx * dx + dz * dz > p.rebuild_distance * p.rebuild_distance;
+    r.moved = r.moved || dx * dx + dz * dz > c.limit2[i];
   }
   reset_forces(c.g, p.gravity);
   r.floor = compute_floor_contacts(c.g, c.wall, p.contact, p.dt);
@@ -92,7 +93,7 @@ void check(std::size_t n, std::uint64_t seed) {
   Case fused = random_case(n, seed);
   Case separate = fused;
   const FirstHalfResult want = reference(separate);
-  const FirstHalfResult got = first_half_step(fused.g, params(), fused.wall, fused.x0, fused.z0);
+  const FirstHalfResult got = first_half_step(fused.g, params(), fused.wall, fused.x0, fused.z0, fused.limit2);
   expect_same(fused, separate);
   EXPECT_EQ(got.moved, want.moved);
   EXPECT_EQ(got.floor.contacts, want.floor.contacts);
@@ -126,12 +127,18 @@ TEST(FirstHalfStep, SeesAGrainThatMovedBeyondTheRebuildDistance) {
   c.g.fx.assign(c.g.size(), 0);
   c.g.fz.assign(c.g.size(), 0);
   Case far = c;
-  EXPECT_FALSE(first_half_step(c.g, params(), c.wall, c.x0, c.z0).moved);
-  // Grain 250 at 0.1 + 1e-9 d from its reference across the periodic seam: x0 near L_x, x near 0.
-  far.x0[250] = kLx - 0.05;
-  far.g.x[250] = 0.05 + 1e-9;
-  far.g.z[250] = far.z0[250];
-  EXPECT_TRUE(first_half_step(far.g, params(), far.wall, far.x0, far.z0).moved);
+  EXPECT_FALSE(first_half_step(c.g, params(), c.wall, c.x0, c.z0, c.limit2).moved);
+  // Grain 250 (skin 1 d, limit 0.5 d) at 0.4 d from its reference across the periodic seam (x0 near
+  // L_x, x near 0): within its own limit; grain 251 (skin 0.2 d) at 0.1 + 1e-9 d: beyond its own.
+  Case near = far;
+  near.x0[250] = kLx - 0.2;
+  near.g.x[250] = 0.2;
+  near.g.z[250] = near.z0[250];
+  EXPECT_FALSE(first_half_step(near.g, params(), near.wall, near.x0, near.z0, near.limit2).moved);
+  far.x0[251] = kLx - 0.05;
+  far.g.x[251] = 0.05 + 1e-9;
+  far.g.z[251] = far.z0[251];
+  EXPECT_TRUE(first_half_step(far.g, params(), far.wall, far.x0, far.z0, far.limit2).moved);
   // Never built (no reference): moved.
-  EXPECT_TRUE(first_half_step(c.g, params(), c.wall, {}, {}).moved);
+  EXPECT_TRUE(first_half_step(c.g, params(), c.wall, {}, {}, {}).moved);
 }

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <set>
 #include <utility>
@@ -100,6 +101,55 @@ TEST(NeighborList, HistoryIsCarriedAcrossRebuilds) {
   EXPECT_GT(kept, 100u);
 }
 
+// Per-grain skins: skin_i = clamp(2 |v_i| skin_time, skin, skin_max), a pair within
+// r_i + r_j + (skin_i + skin_j)/2; each grain's rebuild limit is (skin_i/2)^2.
+TEST(NeighborList, PerGrainSkinsMatchBruteForce) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const real lx = 30 + seed * 3.1, skin = 0.2, skin_max = 1.5, skin_time = 0.1;
+    Grains g = random_grains(70 * seed, lx, 4 + seed, seed);
+    std::mt19937_64 rng(seed + 50);
+    std::uniform_real_distribution<real> v(-12, 12);
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      if (i % 3 == 0) g.vx[i] = v(rng), g.vz[i] = v(rng);  // a third fast, the rest at rest
+    }
+    NeighborList nl;
+    nl.configure(lx, skin, 0.6, skin_max, skin_time);
+    std::vector<real> history;
+    nl.build(g, history);
+    // Every pair inside the cut must be listed and none outside it, but for pairs within 1e-12 d
+    // of the cut, which the list's and this sum may round to either side.
+    PairSet inside, loose;
+    std::size_t wide = 0;
+    for (std::uint32_t i = 0; i < g.size(); ++i) {
+      const real si = std::clamp<real>(2 * std::hypot(g.vx[i], g.vz[i]) * skin_time, skin, skin_max);
+      ASSERT_NEAR(nl.reference_skin()[i], si, 1e-15);
+      ASSERT_NEAR(nl.rebuild_limit2()[i], 0.25 * si * si, 1e-15);
+      wide += si > skin;
+      for (std::uint32_t j = i + 1; j < g.size(); ++j) {
+        if (g.fixed[i] && g.fixed[j]) continue;
+        const real sj = std::clamp<real>(2 * std::hypot(g.vx[j], g.vz[j]) * skin_time, skin, skin_max);
+        const real dx = min_image(g.x[i] - g.x[j], lx), dz = g.z[i] - g.z[j];
+        const real dist = std::sqrt(dx * dx + dz * dz), cut = g.radius[i] + g.radius[j] + 0.5 * (si + sj);
+        if (dist < cut - 1e-12) inside.insert({i, j});
+        if (dist < cut + 1e-12) loose.insert({i, j});
+      }
+    }
+    const PairSet got = listed(nl);
+    EXPECT_TRUE(std::includes(got.begin(), got.end(), inside.begin(), inside.end())) << "seed " << seed;
+    EXPECT_TRUE(std::includes(loose.begin(), loose.end(), got.begin(), got.end())) << "seed " << seed;
+    EXPECT_GT(wide, g.size() / 4) << "seed " << seed;
+    // The skins given back (a restored checkpoint) rebuild the same list, whatever the velocities.
+    NeighborList again;
+    again.configure(lx, skin, 0.6, skin_max, skin_time);
+    Grains still = g;
+    std::fill(still.vx.begin(), still.vx.end(), 0);
+    std::fill(still.vz.begin(), still.vz.end(), 0);
+    std::vector<real> h2;
+    again.build(still, h2, nl.reference_skin());
+    EXPECT_EQ(again.partner(), nl.partner()) << "seed " << seed;
+  }
+}
+
 // From kParallelMinGrains grains the search runs in blocks of grains on threads: the same list,
 // partners in the same order, and the same carried history as on one thread.
 TEST(NeighborList, ThreadedBuildIsTheSerialBuild) {
@@ -143,7 +193,10 @@ TEST(NeighborList, ThreadedBuildIsTheSerialBuild) {
   EXPECT_GT(std::count_if(h2.begin(), h2.end(), [](real h) { return h != 0; }), 1000);
 }
 
-TEST(NeighborList, ListStaysCompleteBetweenRebuildsDuringARun) {
+namespace {
+// A falling, colliding pile: at every step every overlapping pair must be in the list. Returns
+// the number of builds.
+std::uint64_t run_pile(real skin_max) {
   // A falling, colliding pile: at every step every overlapping pair must be in the list.
   Grains g = random_grains(300, 15, 30, 9);
   for (std::size_t i = 0; i < g.size(); ++i) {
@@ -156,14 +209,32 @@ TEST(NeighborList, ListStaysCompleteBetweenRebuildsDuringARun) {
   p.lx = 15;
   p.height = 40;
   p.dt = 7e-4;
+  p.skin_max = skin_max;
+  p.skin_time = 0.05;
   Simulation sim(std::move(g), p);
   for (int n = 0; n < 3000; ++n) {
     sim.step();
     const PairSet contacts = brute_force(sim.grains(), p.lx, 0);
     const PairSet list = listed(sim.neighbors());
-    for (const auto& pr : contacts) ASSERT_TRUE(list.count(pr)) << "step " << n;
+    for (const auto& pr : contacts) {
+      EXPECT_TRUE(list.count(pr)) << "step " << n;
+      if (!list.count(pr)) return 0;
+    }
   }
-  EXPECT_GT(sim.neighbors().build_count(), 3u);
+  return sim.neighbors().build_count();
+}
+}  // namespace
+
+TEST(NeighborList, ListStaysCompleteBetweenRebuildsDuringARun) {
+  EXPECT_GT(run_pile(0), 3u);
+}
+
+TEST(NeighborList, ListWithPerGrainSkinsStaysCompleteAndIsRebuiltLessOften) {
+  const std::uint64_t one = run_pile(0), per_grain = run_pile(2.0);
+  std::printf("builds over 3000 steps: %llu with one skin, %llu with per-grain skins\n",
+              static_cast<unsigned long long>(one), static_cast<unsigned long long>(per_grain));
+  EXPECT_GT(per_grain, 0u);
+  EXPECT_LT(per_grain, one);
 }
 
 TEST(NeighborList, CostsNothingPerEmptyCell) {

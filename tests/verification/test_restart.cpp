@@ -141,9 +141,11 @@ std::unique_ptr<Simulation> load(const std::string& path, const Case& c) {
 
 // Runs to `total` steps with a save at `at`; the restored copy runs on to `total` as well.
 void check_restart(std::size_t cols, std::size_t rows, real lx, real speed, std::uint64_t at, std::uint64_t total,
-                   const std::string& name, std::uint64_t sort_every = 0) {
+                   const std::string& name, std::uint64_t sort_every = 0, real skin_max = 0) {
   Case c = simulation_case(cols, rows, lx, speed);
   if (sort_every > 0) c.params.sort_every = sort_every;
+  c.params.skin_max = skin_max;
+  c.params.skin_time = 0.5;  // with skin_max: grains at 0.5 sqrt(g d) and faster get skins above 0.2 d
   auto sim = start(c, rows);
   sim->run_steps(at);
   const std::string path = fresh_dir(name) + "/checkpoint.h5";
@@ -151,6 +153,10 @@ void check_restart(std::size_t cols, std::size_t rows, real lx, real speed, std:
   sim->run_steps(total - at);
   auto restored = load(path, c);
   EXPECT_EQ(restored->step_count(), at);
+  if (skin_max > 0) {  // the per-grain skins are in use
+    const auto& s = restored->neighbors().reference_skin();
+    EXPECT_GT(*std::max_element(s.begin(), s.end()), 1.5 * c.params.skin);
+  }
   restored->run_steps(total - at);
   EXPECT_EQ(first_difference(*sim, *restored), "");
   // The test can fail: one bit changed in one velocity shows after the same steps.
@@ -178,6 +184,12 @@ TEST(Restart, SimulationContinuesBitForBitAcrossReSorts) {
   // Re-sorted (neighbor.sort_every) at the first neighbour build every 200 steps: several times
   // before and after the save, which falls between two sorts.
   check_restart(40, 10, 48, 0.5, 1537, 3000, "sorted", 200);
+}
+
+TEST(Restart, SimulationWithPerGrainSkinsContinuesBitForBit) {
+  // The list saved is rebuilt from the reference positions and the skins of its build (the
+  // velocities then are not saved): the same list, so the same continuation.
+  check_restart(40, 10, 48, 0.5, 1537, 3000, "skins", 200, 1.5);
 }
 
 TEST(Restart, ThreadedSimulationContinuesBitForBit) {

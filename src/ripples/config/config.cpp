@@ -179,6 +179,10 @@ void fields(V& v, S& s) {
 template <class V, Is<NeighborConfig> S>
 void fields(V& v, S& s) {
   v.field("skin", s.skin, {positive, "d", "Verlet skin"});
+  v.field("skin_max", s.skin_max,
+          {non_negative, "d", "largest per-grain skin (fast grains); 0 or <= skin: one skin for all"});
+  v.field("skin_time", s.skin_time,
+          {positive, "sqrt(d/g)", "a grain's skin is 2 |v| skin_time, between skin and skin_max"});
   v.field("sort_every", s.sort_every,
           {non_negative, "steps", "re-sort the grains by cell this often (memory locality, threads); 0: never"});
 }
@@ -832,13 +836,14 @@ std::pair<real, std::string> largest_grain(const Config& cfg) {
 
 void check_box(const Config& cfg) {
   const auto [diameter, key] = largest_grain(cfg);
-  const real skin = cfg.neighbor.skin;
+  const real skin = std::max(cfg.neighbor.skin, cfg.neighbor.skin_max);
   const real needed = 3 * (diameter + skin);
   if (cfg.domain.lx < needed) {
     fail(
         "domain.lx = {} is too small: the neighbour cell grid needs 3 columns of ({} + "
-        "neighbor.skin) = 3 * ({} + {}) = {:.6g}",
-        cfg.domain.lx, key, diameter, skin, needed);
+        "{}) = 3 * ({} + {}) = {:.6g}",
+        cfg.domain.lx, key, cfg.neighbor.skin_max > cfg.neighbor.skin ? "neighbor.skin_max" : "neighbor.skin",
+        diameter, skin, needed);
   }
 }
 

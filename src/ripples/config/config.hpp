@@ -54,6 +54,12 @@ struct NeighborConfig {
   // (tens of sqrt(g d) high up) force a rebuild every 3 steps at 0.2 and every 8 at 0.5 (the
   // coupled step 1.3x faster); the longer list costs a bed at rest 11-16 % (docs/performance.md).
   real skin = 0.5;
+  // Per-grain skins (transport): 0 (or = skin) gives every grain the skin above. Above it, a grain
+  // moving at speed v gets skin_i = clamp(2 v skin_time, skin, skin_max) at each build: long enough
+  // for it to last skin_time, so the fast saltating grains, which have few neighbours, stop forcing
+  // the whole bed's list to be rebuilt. A pair is listed within r_i + r_j + (skin_i + skin_j)/2.
+  real skin_max = 0;   // [d]
+  real skin_time = 0.05;  // [sqrt(d/g)]
   // Re-sort the grains by cell every this many steps (at the next neighbour build); 0: never.
   std::uint64_t sort_every = 1000;
 };

@@ -75,7 +75,7 @@ struct RangeResult {
 // (every array a parameter of its own, for __restrict).
 RIPPLES_CLONES
 RangeResult first_half_range(std::ptrdiff_t begin, std::ptrdiff_t end, real half_dt, real dt, real lx, real height,
-                             real gravity, real limit2, const ContactParams c, real* __restrict x,
+                             real gravity, const real* __restrict limit2, const ContactParams c, real* __restrict x,
                              real* __restrict z, real* __restrict vx, real* __restrict vz, real* __restrict w,
                              real* __restrict fx, real* __restrict fz, real* __restrict tq,
                              const real* __restrict im, const real* __restrict ii, const real* __restrict r,
@@ -103,7 +103,7 @@ RangeResult first_half_range(std::ptrdiff_t begin, std::ptrdiff_t end, real half
     real dx = xi - rx[i];
     dx = dx > half_lx ? dx - lx : (dx < -half_lx ? dx + lx : dx);
     const real dz = zi - rz[i];
-    moved |= static_cast<int>(dx * dx + dz * dz > limit2);
+    moved |= static_cast<int>(dx * dx + dz * dz > limit2[i]);
     // the loads: gravity, then the floor (contacts.hpp's floor_contact, as selects; free: im > 0)
     const real overlap = ri - zi;
     const bool touch = overlap > 0 && im[i] > 0;
@@ -129,17 +129,17 @@ RangeResult first_half_range(std::ptrdiff_t begin, std::ptrdiff_t end, real half
 }  // namespace
 
 FirstHalfResult first_half_step(Grains& g, const FirstHalfParams& p, std::vector<real>& wall_history,
-                                std::span<const real> x0, std::span<const real> z0) {
+                                std::span<const real> x0, std::span<const real> z0, std::span<const real> limit2) {
   const std::size_t n = g.size();
-  const bool built = x0.size() == n && z0.size() == n;
+  const bool built = x0.size() == n && z0.size() == n && limit2.size() == n;
   // Without a list (never built) moved is set below; the kernel then reads any array it does not
   // write (its __restrict pointers must not alias one it writes).
   const real* rx = built ? x0.data() : g.radius.data();
   const real* rz = built ? z0.data() : g.radius.data();
-  const real limit2 = p.rebuild_distance * p.rebuild_distance;
+  const real* lim = built ? limit2.data() : g.radius.data();
   auto range = [&](std::size_t begin, std::size_t end) {
     return first_half_range(static_cast<std::ptrdiff_t>(begin), static_cast<std::ptrdiff_t>(end), p.half_dt, p.dt,
-                            p.lx, p.height, p.gravity, limit2, p.contact, g.x.data(), g.z.data(), g.vx.data(),
+                            p.lx, p.height, p.gravity, lim, p.contact, g.x.data(), g.z.data(), g.vx.data(),
                             g.vz.data(), g.omega.data(), g.fx.data(), g.fz.data(), g.torque.data(),
                             g.inv_mass.data(), g.inv_inertia.data(), g.radius.data(), wall_history.data(), rx, rz);
   };

@@ -23,21 +23,20 @@ void reset_forces(Grains& g, real gravity);
 struct FirstHalfParams {
   real half_dt, dt, lx, height, gravity;
   ContactParams contact;  // the floor contact's law; its springs advance over dt
-  real rebuild_distance;  // skin / 2: the neighbour list is stale once a grain moved farther
 };
 struct FirstHalfResult {
-  bool moved = false;  // some grain moved more than rebuild_distance from its reference position
+  bool moved = false;  // some grain moved farther from its reference position than its limit allows
   ContactStats floor;  // the floor contacts at the new positions
 };
 
 // The first half of a step in one pass over the grains, each grain in turn (the five separate
 // streaming loops it replaces were a quarter of the settled bed's step: docs/performance.md):
-//   kick(dt/2); drift(dt); has it moved more than rebuild_distance from (x0, z0) (the neighbour
-//   list's positions at its last build; empty: never built, moved = true); its loads reset to
+//   kick(dt/2); drift(dt); has it moved from (x0, z0) by more than sqrt(limit2) (the neighbour
+//   list's positions at its last build and (skin_i/2)^2; empty: never built, moved = true); its loads reset to
 //   gravity plus its floor contact (compute_floor_contacts) at the new position and half-step
 //   velocity. The same arithmetic as kick, drift, NeighborList::needs_rebuild, reset_forces and
 //   compute_floor_contacts called one after the other.
 FirstHalfResult first_half_step(Grains& g, const FirstHalfParams& p, std::vector<real>& wall_history,
-                                std::span<const real> x0, std::span<const real> z0);
+                                std::span<const real> x0, std::span<const real> z0, std::span<const real> limit2);
 
 }  // namespace ripples

@@ -9,11 +9,13 @@
 
 namespace ripples {
 
-void NeighborList::configure(real lx, real skin, real max_radius) {
+void NeighborList::configure(real lx, real skin, real max_radius, real skin_max, real skin_time) {
   lx_ = lx;
   skin_ = skin;
+  skin_max_ = skin_max > skin ? skin_max : skin;
+  skin_time_ = skin_time;
   max_radius_ = max_radius;
-  cell_ = 2 * max_radius + skin;
+  cell_ = 2 * max_radius + skin_max_;
   ncx_ = static_cast<std::int64_t>(std::floor(lx / cell_));
   if (ncx_ < 3)
     throw std::invalid_argument("neighbour grid: the box length must hold at least 3 cells");
@@ -88,8 +90,23 @@ void NeighborList::renumber(std::span<const std::uint32_t> new_index, std::vecto
   x0_.clear();  // stale: the next needs_rebuild() says yes
 }
 
-void NeighborList::build(const Grains& g, std::vector<real>& history) {
+void NeighborList::build(const Grains& g, std::vector<real>& history, std::span<const real> skins) {
   const std::size_t n = g.size();
+  // 0. Each grain's skin and its rebuild limit (skin/2)^2.
+  grain_skin_.resize(n);
+  limit2_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    real s = skin_;
+    if (skins.size() == n) {
+      s = skins[i];
+    } else if (skin_max_ > skin_) {
+      const real v = std::sqrt(g.vx[i] * g.vx[i] + g.vz[i] * g.vz[i]);
+      s = std::clamp<real>(2 * v * skin_time_, skin_, skin_max_);
+    }
+    grain_skin_[i] = s;
+    const real half = real(0.5) * s;
+    limit2_[i] = half * half;
+  }
   const auto ncx = static_cast<std::size_t>(ncx_);
   // 1. Cell of every grain; grains bucketed by column (counting sort along x), then by row within
   //    each column: order_ lists the grains cell by cell, column-major.
@@ -134,8 +151,10 @@ void NeighborList::build(const Grains& g, std::vector<real>& history) {
   cell_z_data_.resize(n);
   cell_r_data_.resize(n);
   cell_fixed_.resize(n);
+  cell_s_data_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t j = order_[k];
+    cell_s_data_[k] = real(0.5) * grain_skin_[j];
     cell_x_data_[k] = g.x[j];
     cell_z_data_[k] = g.z[j];
     cell_r_data_[k] = g.radius[j];
@@ -159,7 +178,7 @@ void NeighborList::build(const Grains& g, std::vector<real>& history) {
       const auto s0 = static_cast<std::uint32_t>(out.size());
       start_[i] = s0;  // within the block; made global below
       const std::int64_t ix = grain_column_[i], iz = grain_row_[i];
-      const real xi = g.x[i], zi = g.z[i], ri = g.radius[i];
+      const real xi = g.x[i], zi = g.z[i], ri = g.radius[i], hi = real(0.5) * grain_skin_[i];
       const bool fixed_i = g.fixed[i] != 0;
       for (std::int64_t dx = -1; dx <= 1; ++dx) {
         std::int64_t cx = ix + dx;
@@ -175,7 +194,8 @@ void NeighborList::build(const Grains& g, std::vector<real>& history) {
           if (j <= i) continue;
           if (fixed_i && cell_fixed_[k]) continue;  // glued grains never interact with each other
           const real ddx = min_image(xi - cell_x_data_[k], lx_), ddz = zi - cell_z_data_[k];
-          const real cut = ri + cell_r_data_[k] + skin_;
+          // (ri + rj) + (skin_i + skin_j)/2: with one skin for all, (ri + rj) + skin exactly
+          const real cut = ri + cell_r_data_[k] + (hi + cell_s_data_[k]);
           if (ddx * ddx + ddz * ddz < cut * cut) out.push_back(j);
         }
       }
@@ -248,13 +268,12 @@ void NeighborList::build(const Grains& g, std::vector<real>& history) {
 
 bool NeighborList::needs_rebuild(const Grains& g) const {
   if (x0_.size() != g.size()) return true;
-  const real limit2 = real(0.25) * skin_ * skin_;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g.size());
   bool moved = false;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinGrains) reduction(|| : moved)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const real dx = min_image(g.x[i] - x0_[i], lx_), dz = g.z[i] - z0_[i];
-    moved = moved || (dx * dx + dz * dz > limit2);
+    moved = moved || (dx * dx + dz * dz > limit2_[static_cast<std::size_t>(i)]);
   }
   return moved;
 }
@@ -265,7 +284,7 @@ std::size_t NeighborList::memory_bytes() const {
          bytes(grain_row_) + bytes(order_) + bytes(sort_key_) +
          bytes(fill_) + bytes(start_) + bytes(partner_) + bytes(first_) + bytes(old_start_) + bytes(old_partner_) +
          bytes(old_history_) + bytes(x0_) + bytes(z0_) + bytes(cell_x_data_) + bytes(cell_z_data_) +
-         bytes(cell_r_data_) + bytes(cell_fixed_) + [&] {
+         bytes(cell_r_data_) + bytes(cell_fixed_) + bytes(cell_s_data_) + bytes(grain_skin_) + bytes(limit2_) + [&] {
            std::size_t b = 0;
            for (const auto& v : block_partners_) b += bytes(v);
            return b;

@@ -21,12 +21,16 @@ namespace ripples {
 class NeighborList {
  public:
   // skin: extra distance beyond contact; the list stays valid while no grain has moved more than
-  // skin/2 since the last build.
-  void configure(real lx, real skin, real max_radius);
+  // its skin/2 since the last build. skin_max > skin: per-grain skins, skin_i = clamp(2 |v_i|
+  // skin_time, skin, skin_max) from the velocities at each build, a pair (i, j) listed within
+  // r_i + r_j + (skin_i + skin_j)/2 (valid while each grain moved less than its skin_i/2); the cells
+  // are sized for skin_max. Otherwise every grain has the skin.
+  void configure(real lx, real skin, real max_radius, real skin_max = 0, real skin_time = 0);
 
   // Rebuilds the list from the current positions. history (one value per pair) is carried over:
-  // a pair present before and after keeps its value, a new pair starts at 0.
-  void build(const Grains& g, std::vector<real>& history);
+  // a pair present before and after keeps its value, a new pair starts at 0. skins: the grains'
+  // skins, instead of those the velocities give (a restored checkpoint's list); empty: computed.
+  void build(const Grains& g, std::vector<real>& history, std::span<const real> skins = {});
   // Cell column along x and cell row along z of a position (the grid of build()).
   std::int64_t cell_column(real x) const;
   std::int64_t cell_row(real z) const;
@@ -52,6 +56,10 @@ class NeighborList {
   std::uint64_t build_count() const { return builds_; }
   real cell_size() const { return cell_; }
   real skin() const { return skin_; }
+  // Each grain's skin at the last build, and (skin_i/2)^2: it has moved too far once its squared
+  // displacement from its reference position exceeds this (first_half_step).
+  const std::vector<real>& reference_skin() const { return grain_skin_; }
+  const std::vector<real>& rebuild_limit2() const { return limit2_; }
   // The positions of the last build (the list is a function of them, the radii and the fixed
   // flags: a checkpoint saves them to rebuild the same list). Empty before the first build.
   const std::vector<real>& reference_x() const { return x0_; }
@@ -60,6 +68,8 @@ class NeighborList {
   std::size_t memory_bytes() const;
 
  private:
+  real skin_max_ = 0, skin_time_ = 0;
+  std::vector<real> grain_skin_, limit2_, cell_s_data_;
   real lx_ = 0, skin_ = 0, cell_ = 0, cell_x_ = 0, inv_cell_ = 0, inv_cell_x_ = 0;
   std::int64_t ncx_ = 0;
   real max_radius_ = 0;

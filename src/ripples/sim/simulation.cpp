@@ -33,6 +33,8 @@ SimParams make_sim_params(const Config& cfg, const Grains& g) {
   p.height = cfg.domain.height;
   p.dt = choose_time_step(cfg, g);
   p.skin = cfg.neighbor.skin;
+  p.skin_max = cfg.neighbor.skin_max;
+  p.skin_time = cfg.neighbor.skin_time;
   p.sort_every = cfg.neighbor.sort_every;
   p.contact = {cfg.contact.kn, cfg.contact.gamma_n, cfg.contact.kt, cfg.contact.gamma_t,
                cfg.contact.mu};
@@ -43,7 +45,7 @@ Simulation::Simulation(Grains grains, const SimParams& params, const ContactSpri
     : g_(std::move(grains)), p_(params) {
   real rmax = 0.5;
   for (real r : g_.radius) rmax = std::max(rmax, r);
-  nl_.configure(p_.lx, p_.skin, rmax);
+  nl_.configure(p_.lx, p_.skin, rmax, p_.skin_max, p_.skin_time);
   wall_history_.assign(g_.size(), 0);
   rebuild_neighbors();
   import_springs(springs);
@@ -106,6 +108,7 @@ void Simulation::save_state(StateOut& s) const {
   StateOut contacts = s.group("contacts");
   contacts.put("reference_x", std::span<const real>(nl_.reference_x()));
   contacts.put("reference_z", std::span<const real>(nl_.reference_z()));
+  contacts.put("reference_skin", std::span<const real>(nl_.reference_skin()));
   contacts.put("history", std::span<const real>(history_));
   contacts.put("wall_history", std::span<const real>(wall_history_));
   contacts.put("collisions", workspace_.collisions);
@@ -139,12 +142,15 @@ Simulation::Simulation(const StateIn& s, const SimParams& params, const WindConf
   const StateIn contacts = s.group("contacts");
   real rmax = 0.5;
   for (real r : g_.radius) rmax = std::max(rmax, r);
-  nl_.configure(p_.lx, p_.skin, rmax);
+  nl_.configure(p_.lx, p_.skin, rmax, p_.skin_max, p_.skin_time);
   {
     Grains at_build = g_;
     contacts.get("reference_x", at_build.x, n);
     contacts.get("reference_z", at_build.z, n);
-    nl_.build(at_build, history_);
+    // The skins of that build (checkpoints from before per-grain skins: the one skin).
+    std::vector<real> skins;
+    if (contacts.has("reference_skin")) contacts.get("reference_skin", skins, n);
+    nl_.build(at_build, history_, skins);
   }
   contacts.get("history", history_, nl_.pair_count());
   contacts.get("wall_history", wall_history_, n);
@@ -241,8 +247,9 @@ void Simulation::step() {
 template <class Lap>
 void Simulation::advance(Lap&& lap) {
   const real half = real(0.5) * p_.dt;
-  const FirstHalfParams first{half, p_.dt, p_.lx, p_.height, p_.gravity, p_.contact, real(0.5) * nl_.skin()};
-  const FirstHalfResult r = first_half_step(g_, first, wall_history_, nl_.reference_x(), nl_.reference_z());
+  const FirstHalfParams first{half, p_.dt, p_.lx, p_.height, p_.gravity, p_.contact};
+  const FirstHalfResult r =
+      first_half_step(g_, first, wall_history_, nl_.reference_x(), nl_.reference_z(), nl_.rebuild_limit2());
   lap(&PhaseTimes::integrate);
   if (r.moved) rebuild_neighbors();
   lap(&PhaseTimes::neighbor);

@@ -32,6 +32,7 @@ struct SimParams {
   real gravity = 1;
   real dt = 1e-3;
   real skin = 0.2;
+  real skin_max = 0, skin_time = 0.05;  // per-grain skins (NeighborConfig); skin_max <= skin: off
   // Re-sort the grains by cell (NeighborList::spatial_order) at the first neighbour build and then
   // at the first build at least this many steps after the last sort; 0: never (the order given).
   std::uint64_t sort_every = 0;
