@@ -80,7 +80,6 @@ RangeResult first_half_range(std::ptrdiff_t begin, std::ptrdiff_t end, real half
                              real* __restrict fx, real* __restrict fz, real* __restrict tq,
                              const real* __restrict im, const real* __restrict ii, const real* __restrict r,
                              real* __restrict spring, const real* __restrict rx, const real* __restrict rz) {
-  const real half_lx = real(0.5) * lx;
   int moved = 0;
   std::size_t contacts = 0;
   std::int64_t max_bits = 0;
@@ -90,9 +89,7 @@ RangeResult first_half_range(std::ptrdiff_t begin, std::ptrdiff_t end, real half
     real vzi = vz[i] + half_dt * fz[i] * im[i];
     const real wi = w[i] + half_dt * tq[i] * ii[i];
     // drift: wrap (box.hpp's wrap, as selects) and the frictionless reflecting top wall
-    real xi = x[i] + dt * vxi;
-    xi = xi >= lx ? xi - lx : (xi < 0 ? xi + lx : xi);
-    xi = xi < lx ? xi : real(0);
+    const real xi = wrap(x[i] + dt * vxi, lx);
     real zi = z[i] + dt * vzi;
     const real ri = r[i];
     const real top = height - ri;
@@ -100,8 +97,7 @@ RangeResult first_half_range(std::ptrdiff_t begin, std::ptrdiff_t end, real half
     zi = above ? 2 * top - zi : zi;
     vzi = above ? -std::fabs(vzi) : vzi;
     // the neighbour list's validity (box.hpp's min_image)
-    real dx = xi - rx[i];
-    dx = dx > half_lx ? dx - lx : (dx < -half_lx ? dx + lx : dx);
+    const real dx = min_image(xi - rx[i], lx);
     const real dz = zi - rz[i];
     moved |= static_cast<int>(dx * dx + dz * dz > limit2[i]);
     // the loads: gravity, then the floor (contacts.hpp's floor_contact, as selects; free: im > 0)

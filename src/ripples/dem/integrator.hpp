@@ -34,8 +34,8 @@ struct FirstHalfResult {
 //   kick(dt/2); drift(dt); has it moved from (x0, z0) by more than sqrt(limit2) (the neighbour
 //   list's positions at its last build and (skin_i/2)^2; empty: never built, moved = true); its loads reset to
 //   gravity plus its floor contact (compute_floor_contacts) at the new position and half-step
-//   velocity. The same arithmetic as kick, drift, NeighborList::needs_rebuild, reset_forces and
-//   compute_floor_contacts called one after the other.
+//   velocity. The same arithmetic as kick, drift, the displacement check, reset_forces and
+//   compute_floor_contacts called one after the other (tests/unit/test_integrator.cpp).
 FirstHalfResult first_half_step(Grains& g, const FirstHalfParams& p, std::vector<real>& wall_history,
                                 std::span<const real> x0, std::span<const real> z0, std::span<const real> limit2);
 

@@ -186,26 +186,18 @@ inline real bed_elevation_scaled(const real* z_col, std::size_t n, real inv_dx, 
 
 // The first pass of Wind::apply_forces over grains [begin, end): zeta = z - Z(x) of every grain
 // into zeta_out, and on every free grain (im > 0) wholly below the column (zeta + r <= z_bottom)
-// the drag on its own velocity and the buoyancy, added to (fx, fz) (0 added to the others); Z(x)
-// as bed_elevation_at_column, written with selects and a 32-bit column index (the same values: the
-// index is below the column count) so that GCC vectorises the loop (gathers of Z). Cloned
-// (core/clones.hpp). The grains in the column are left to the second pass, column_force.
+// the drag on its own velocity and the buoyancy, added to (fx, fz) (0 added to the others).
+// Straight-line code that GCC vectorises (gathers of Z). Cloned (core/clones.hpp). The grains in
+// the column are left to the second pass, column_force.
 RIPPLES_CLONES
 void deep_forces(std::ptrdiff_t begin, std::ptrdiff_t end, const real* __restrict x, const real* __restrict z,
                  const real* __restrict vx, const real* __restrict vz, const real* __restrict radius,
                  const real* __restrict im, real* __restrict fx, real* __restrict fz, real* __restrict zeta_out,
-                 const real* __restrict bed_z, std::int32_t ncol, real inv_dx, bool following, real z_bottom,
+                 const real* __restrict bed_z, std::size_t ncol, real inv_dx, bool following, real z_bottom,
                  const DragParams drag, real rho_g) {
-  const real cols = static_cast<real>(ncol);
   const real follow = following ? 1 : 0;  // Z(x) times 1 is Z(x), times 0 is 0: no branch in the loop
   for (std::ptrdiff_t i = begin; i < end; ++i) {
-    real pos = x[i] * inv_dx - real(0.5);
-    pos = pos < 0 ? pos + cols : pos;
-    std::int32_t c = static_cast<std::int32_t>(pos);
-    c = c >= ncol ? ncol - 1 : c;
-    const real w = pos - static_cast<real>(c);
-    const std::int32_t c1 = c + 1 == ncol ? 0 : c + 1;
-    const real zb = follow * ((1 - w) * bed_z[c] + w * bed_z[c1]);
+    const real zb = follow * bed_elevation_scaled(bed_z, ncol, inv_dx, x[i]);
     const real zeta = z[i] - zb;
     zeta_out[i] = zeta;
     const real r = radius[i];
@@ -361,7 +353,7 @@ void Wind::apply_forces(Grains& g) {
     real *fx = g.fx.data(), *fz = g.fz.data();
     deep_forces(static_cast<std::ptrdiff_t>(begin), static_cast<std::ptrdiff_t>(end), g.x.data(), g.z.data(),
                 g.vx.data(), g.vz.data(), radius, g.inv_mass.data(), fx, fz, zeta_.data(), deep.bed_z,
-                static_cast<std::int32_t>(deep.ncol), deep.inv_bed_dx, deep.bed_following, deep.z_bottom, deep.drag,
+                deep.ncol, deep.inv_bed_dx, deep.bed_following, deep.z_bottom, deep.drag,
                 deep.rho_g);
     for (std::size_t i = begin; i < end; ++i) {
       const real zeta = zeta_[i];

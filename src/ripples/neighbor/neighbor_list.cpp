@@ -87,7 +87,7 @@ void NeighborList::renumber(std::span<const std::uint32_t> new_index, std::vecto
   start_.swap(old_start_);
   partner_.swap(old_partner_);
   history.swap(old_history_);
-  x0_.clear();  // stale: the next needs_rebuild() says yes
+  x0_.clear();  // stale: the next step sees no reference positions and rebuilds
 }
 
 void NeighborList::build(const Grains& g, std::vector<real>& history, std::span<const real> skins) {
@@ -226,13 +226,16 @@ void NeighborList::build(const Grains& g, std::vector<real>& history, std::span<
     for (std::size_t i = begin; i < end; ++i) start_[i] += base;
     std::copy(out.begin(), out.end(), partner_.begin() + base);
   };
+  auto size_list = [&](std::size_t total) {
+    start_[n] = static_cast<std::uint32_t>(total);
+    partner_.resize(total);
+    first_.resize(total);
+    history.resize(total);
+  };
   if (nt == 1) {
     search(0, n, block_partners_[0]);
-    start_[n] = static_cast<std::uint32_t>(block_partners_[0].size());
-    partner_.resize(start_[n]);
+    size_list(block_partners_[0].size());
     place(0, n, 0, block_partners_[0]);
-    first_.resize(partner_.size());
-    history.resize(partner_.size());
     merge(0, n);
   } else {
 #pragma omp parallel num_threads(nt)
@@ -248,10 +251,7 @@ void NeighborList::build(const Grains& g, std::vector<real>& history, std::span<
       {
         std::size_t total = 0;
         for (std::size_t u = 0; u < team; ++u) total += block_partners_[u].size();
-        start_[n] = static_cast<std::uint32_t>(total);
-        partner_.resize(total);
-        first_.resize(total);
-        history.resize(total);
+        size_list(total);
       }  // (implicit barrier)
       std::size_t base = 0;
       for (std::size_t u = 0; u < t; ++u) base += block_partners_[u].size();
@@ -264,18 +264,6 @@ void NeighborList::build(const Grains& g, std::vector<real>& history, std::span<
   x0_.assign(g.x.begin(), g.x.end());
   z0_.assign(g.z.begin(), g.z.end());
   ++builds_;
-}
-
-bool NeighborList::needs_rebuild(const Grains& g) const {
-  if (x0_.size() != g.size()) return true;
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g.size());
-  bool moved = false;
-#pragma omp parallel for schedule(static) if (n >= kParallelMinGrains) reduction(|| : moved)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const real dx = min_image(g.x[i] - x0_[i], lx_), dz = g.z[i] - z0_[i];
-    moved = moved || (dx * dx + dz * dz > limit2_[static_cast<std::size_t>(i)]);
-  }
-  return moved;
 }
 
 std::size_t NeighborList::memory_bytes() const {

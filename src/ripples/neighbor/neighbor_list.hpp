@@ -35,8 +35,6 @@ class NeighborList {
   std::int64_t cell_column(real x) const;
   std::int64_t cell_row(real z) const;
 
-  // True when some grain has moved more than skin/2 since the last build (or never built).
-  bool needs_rebuild(const Grains& g) const;
 
   // Spatial sorting (issue 6). order becomes the grains sorted by cell, column by column along x
   // and upwards within a column (ties by index): grains that touch end up close in memory, and

@@ -5,6 +5,8 @@
 //   Z(x) = (V(x) / dx - V_total / L_x) / phi_b,   whose mean over x is zero by construction.
 #pragma once
 
+#include <cstdint>
+
 #include <cstddef>
 
 #include "ripples/core/real.hpp"
@@ -21,13 +23,15 @@ RIPPLES_HD inline void bed_elevation(const real* column_volume, std::size_t n, r
 }
 
 // Z at the fractional column coordinate f = x / dx - 1/2 (f in [-1/2, n - 1/2)): linear
-// interpolation between column centres, periodic in x.
+// interpolation between column centres, periodic in x. (32-bit column indices, n < 2^31: they
+// convert from double in SIMD, so that a loop over grains calling this vectorises.)
 RIPPLES_HD inline real bed_elevation_at_column(const real* z_col, std::size_t n, real f) {
-  if (f < 0) f += static_cast<real>(n);
-  std::size_t c = static_cast<std::size_t>(f);
-  if (c >= n) c = n - 1;
+  const auto m = static_cast<std::int32_t>(n);
+  f = f < 0 ? f + static_cast<real>(n) : f;
+  std::int32_t c = static_cast<std::int32_t>(f);
+  c = c >= m ? m - 1 : c;
   const real w = f - static_cast<real>(c);
-  const std::size_t c1 = c + 1 == n ? 0 : c + 1;
+  const std::int32_t c1 = c + 1 == m ? 0 : c + 1;
   return (1 - w) * z_col[c] + w * z_col[c1];
 }
 

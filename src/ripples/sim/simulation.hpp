@@ -2,7 +2,7 @@
 //
 // One step (velocity Verlet):
 //   first_half_step: kick(dt/2), drift(dt), the rebuild check, the loads reset to gravity and the
-//   floor contacts, in one pass -> [rebuild neighbour list if a grain moved > skin/2; before it,
+//   floor contacts, in one pass -> [rebuild neighbour list if a grain moved > its skin/2; before it,
 //   every params.sort_every steps, re-sort the grains by cell, carrying the contact history]
 //   -> pair contacts -> [fluid forces] -> kick(dt/2)
 //   -> [wind: every n_f steps, average tau_p and Z(x), solve the fluid column]
