@@ -14,6 +14,7 @@
 #include <numbers>
 #include <optional>
 
+#include "ripples/analysis/bed_analysis.hpp"
 #include "ripples/config/config.hpp"
 #include "ripples/config/toml_file.hpp"
 #include "ripples/io/run_output.hpp"
@@ -56,8 +57,29 @@ std::string read_case(const std::string& case_file, std::string& origin, std::st
 
 // Sine beds of several modes at one wind; sigma(k) from each run's followed mode, fitted by
 // sigma = a phi_b k - b q_s k^2 with phi_b and q_s the means of the runs' own measurements.
+// The wavelength that emerged in a run from a flat bed (`--flat-bed DIR`): the mode of largest mean
+// power of Z(x, t) - Z(x, 0) over the last `fraction` of its profiles (emerged_mode).
+struct Emerged {
+  Mode mode;
+  real t0 = 0, t1 = 0, length = 0;
+  std::size_t profiles = 0;
+};
+Emerged emerged_wavelength(const std::string& run_dir, real fraction) {
+  const std::string path = (std::filesystem::path(run_dir) / "run.h5").string();
+  h5::File f = h5::File::open_read(path);
+  const std::vector<real> t = h5::read_vector<real>(f, "/bed_elevation/time");
+  if (t.size() < 2) throw std::runtime_error(fmt::format("--flat-bed: {} has {} bed profiles, at least 2 needed", path, t.size()));
+  const Config c = load_config_file((std::filesystem::path(run_dir) / "config.toml").string());
+  const auto count = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(fraction * static_cast<real>(t.size() - 1))));
+  const auto first = t.size() - count;
+  const std::vector<std::vector<real>> z0 = h5::read_rows(f, "/bed_elevation/Z", 0, 1);
+  const std::vector<std::vector<real>> rows = h5::read_rows(f, "/bed_elevation/Z", first, count);
+  return {emerged_mode(z0[0], rows, c.domain.lx), t[first], t.back(), c.domain.lx, count};
+}
+
 int run_dispersion(const std::string& case_file, const std::string& dir, const std::vector<int>& modes,
-                   double amplitude, std::optional<double> duration, std::size_t jobs, const char* argv0) {
+                   double amplitude, std::optional<double> duration, std::size_t jobs, const std::string& flat_bed,
+                   const char* argv0) {
   std::string origin, base_dir;
   const std::string text = read_case(case_file, origin, base_dir);
   if (modes.size() < 3) throw ConfigError("dispersion: give at least three --modes");
@@ -76,8 +98,20 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
     if (!row.finished) continue;
     const Config& c = row.run->config;
     h5::File f = h5::File::open_read((std::filesystem::path(dir) / row.run->name / "run.h5").string());
-    const std::vector<real> g = h5::read_vector<real>(f, "/bed_analysis/summary/growth_rate");
-    pts.push_back({2 * std::numbers::pi / (c.domain.lx / c.bed.wavenumber_mode), g[0], g[1]});
+    // The growth rate fitted again from the run's recorded amplitudes of its mode (the run's own
+    // summary holds the same fit, by the estimator of the binary that ran it).
+    const std::vector<real> t = h5::read_vector<real>(f, "/bed_analysis/time");
+    const std::vector<real> a = h5::read_vector<real>(f, "/bed_analysis/mode_amplitude");
+    std::vector<real> tw, aw;
+    for (std::size_t i = 0; i < t.size() && i < a.size(); ++i)
+      if (t[i] + 1e-9 >= c.output.average_start && a[i] > 0) tw.push_back(t[i]), aw.push_back(a[i]);
+    if (tw.size() < 3) {
+      fmt::print(stderr, "ripples: dispersion: {} has {} bed samples from output.average_start = {}: left out\n",
+                 row.run->name, tw.size(), c.output.average_start);
+      continue;
+    }
+    const MeanError g = growth_rate(tw, aw);
+    pts.push_back({2 * std::numbers::pi / (c.domain.lx / c.bed.wavenumber_mode), g.mean, g.error});
     if (std::isfinite(row.summary.erosion_rate) && row.summary.erosion_rate_error > 0) {
       er.push_back(row.summary.erosion_rate), eer.push_back(row.summary.erosion_rate_error);
       q.push_back(row.summary.q_s), eq.push_back(row.summary.q_s_error);
@@ -87,14 +121,32 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
   const MeanError phib = mean_with_error(er), qs = mean_with_error(q);
   const DispersionFit fit = fit_dispersion(pts, phib, qs);
   const std::string path = (std::filesystem::path(dir) / "dispersion.toml").string();
-  std::ofstream(path) << dispersion_toml(fit, pts, phib, qs);
+  std::string text_out = dispersion_toml(fit, pts, phib, qs);
+  std::optional<Emerged> em;
+  if (!flat_bed.empty()) {
+    em = emerged_wavelength(flat_bed, 0.1);
+    // The emerged wavelength is known to the spacing of the box's modes: L/m within L/(m +- 1/2).
+    const real lo = em->length / (static_cast<real>(em->mode.m) + 0.5), hi = em->length / (static_cast<real>(em->mode.m) - 0.5);
+    text_out += fmt::format(
+        "\n# The pattern that emerged from a flat bed (--flat-bed): the mode of largest mean power of\n"
+        "# Z(x, t) - Z(x, 0) over the run's last tenth; its wavelength is known to the mode spacing.\n"
+        "[flat_bed]\nrun = \"{}\"\ntime = [{:.6g}, {:.6g}]\nprofiles = {}\nmode = {}\nwavelength = {:.6g}\n"
+        "wavelength_range = [{:.6g}, {:.6g}]\namplitude = {:.6g}\n",
+        flat_bed, em->t0, em->t1, em->profiles, em->mode.m, em->mode.wavelength, lo, hi, em->mode.amplitude);
+  }
+  std::ofstream(path) << text_out;
   for (const GrowthPoint& p : pts)
     fmt::print("  k = {:.5f} 1/d (lambda = {:.1f} d): sigma = {:.4g} +- {:.2g} sqrt(g/d)\n", p.k,
                2 * std::numbers::pi / p.k, p.sigma, p.sigma_error);
+  const std::string most = fit.has_maximum ? fmt::format("most unstable wavelength {:.1f} +- {:.1f} d", fit.lambda_max.mean,
+                                                          fit.lambda_max.error)
+                                           : std::string("no most unstable wavelength (a <= 0 or b <= 0)");
   fmt::print("sigma = a phi_b k - b q_s k^2: a = {:.3g} +- {:.2g}, b = {:.3g} +- {:.2g} (phi_b = {:.4g}, q_s = {:.4g}); "
-             "most unstable wavelength {:.1f} +- {:.1f} d (chi2 = {:.3g} for {} dof); written to {}\n",
-             fit.a.mean, fit.a.error, fit.b.mean, fit.b.error, phib.mean, qs.mean, fit.lambda_max.mean,
-             fit.lambda_max.error, fit.chi2, fit.dof, path);
+             "{} (chi2 = {:.3g} for {} dof); written to {}\n",
+             fit.a.mean, fit.a.error, fit.b.mean, fit.b.error, phib.mean, qs.mean, most, fit.chi2, fit.dof, path);
+  if (em)
+    fmt::print("flat bed {}: mode {} emerged (wavelength {:.1f} d, amplitude {:.3g} d, t = {:.0f} .. {:.0f}); {}\n",
+               flat_bed, em->mode.m, em->mode.wavelength, em->mode.amplitude, em->t0, em->t1, most);
   return code;
 }
 
@@ -204,6 +256,11 @@ int main(int argc, char** argv) {
   dispersion->add_option("--amplitude", dis_amp, "amplitude of the sine beds [d]")->capture_default_str();
   dispersion->add_option("--duration", dis_duration, "simulated time of each run [sqrt(d/g)]");
   dispersion->add_option("-j,--jobs", dis_jobs, "runs at once (default: the cores)");
+  std::string dis_flat;
+  dispersion->add_option("--flat-bed", dis_flat,
+                         "a run from a flat bed at the same wind (its folder): compare the wavelength that emerged in it "
+                         "with the most unstable one")
+      ->check(CLI::ExistingDirectory);
 
   auto* threshold = app.add_subcommand("threshold", "measure u_th: runs at several u_*, fit of q_s(u_*)");
   threshold->add_option("case", th_case, "case file (TOML); the built-in case without one");
@@ -239,7 +296,7 @@ int main(int argc, char** argv) {
       if (sweep_jobs > 0) plan.jobs = sweep_jobs;
       return report(run_sweep(plan, self_executable(argv[0])), sweep_dir);
     }
-    if (*dispersion) return run_dispersion(dis_case, dis_dir, dis_modes, dis_amp, dis_duration, dis_jobs, argv[0]);
+    if (*dispersion) return run_dispersion(dis_case, dis_dir, dis_modes, dis_amp, dis_duration, dis_jobs, dis_flat, argv[0]);
     if (*threshold) return run_threshold(th_case, th_dir, th_u, th_duration, th_jobs, th_spin, th_spin_time, argv[0]);
     if (*bed) {
       const std::size_t n = make_bed(load(bed_cfg_file), bed_out);

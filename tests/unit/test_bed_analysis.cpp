@@ -104,6 +104,30 @@ TEST(BedAnalysis, ShiftOfAProfileIsFoundToAFractionOfAColumn) {
   EXPECT_NEAR(profile_shift(b, a, 1600), -7.3, 0.1);
 }
 
+TEST(BedAnalysis, EmergedModeIsThePatternThatGrewNotTheInitialBump) {
+  // A poured bed: a box-scale bump (mode 1, 0.5 d) and roughness (0.3 d a column). On it, a
+  // pattern of mode 9 grows to 0.3 d under fresh roughness in every profile. The dominant mode of
+  // the last profile is still the bump; the emerged mode must be 9, with its amplitude within
+  // 10 % (the roughness adds ~2 x 0.3 x sqrt(2 / 1700) = 0.01 d rms per mode) and its phase.
+  std::mt19937_64 rng(13);
+  const real L = 3400;
+  const std::size_t n = 1700;
+  const std::vector<real> z0 = profile(n, L, 0.5, 1, 0, 0, 0.2, 0.3, rng);
+  std::vector<std::vector<real>> rows;
+  for (int s = 0; s < 20; ++s) {
+    std::vector<real> z = profile(n, L, 0.3, 9, 0, 0, 1.1, 0.3, rng);
+    for (std::size_t j = 0; j < n; ++j) z[j] += z0[j];
+    rows.push_back(std::move(z));
+  }
+  EXPECT_EQ(dominant_mode(rows.back(), L).m, 1u);
+  const Mode e = emerged_mode(z0, rows, L);
+  EXPECT_EQ(e.m, 9u);
+  EXPECT_NEAR(e.wavelength, L / 9, 1e-9);
+  EXPECT_NEAR(e.amplitude, 0.3, 0.03);
+  EXPECT_NEAR(e.phase, 1.1, 0.15);
+  EXPECT_THROW(emerged_mode(z0, std::vector<std::vector<real>>{}, L), std::invalid_argument);
+}
+
 TEST(BedAnalysis, GrowthRateOfANoisyGrowingMode) {
   // |Z^(k)| = 0.5 exp(sigma t) with 3 % multiplicative noise on each sample; sigma = 2e-3 over
   // 0..1000: the fit must be within 3 of its error bars and the error below 2 % of sigma.
@@ -119,6 +143,89 @@ TEST(BedAnalysis, GrowthRateOfANoisyGrowingMode) {
   EXPECT_NEAR(g.mean, sigma, 3 * g.error);
   EXPECT_LT(g.error, 0.02 * sigma);
   EXPECT_THROW(growth_rate(std::vector<real>{0, 1, 2}, std::vector<real>{1, 0, 1}), std::invalid_argument);
+}
+
+TEST(BedAnalysis, GrowthRateAndPhaseSpeedErrorsHoldForCorrelatedSamples) {
+  // A run samples its profile every sqrt(d/g), faster than the noise decorrelates. Here log |Z^|
+  // and the phase carry AR(1) noise of correlation time 5 samples (rho = exp(-1/5): integrated
+  // correlation time (1 + rho) / (1 - rho) = 10 samples), standard deviation 0.05, over 2000
+  // samples (200 independent ones: blocking needs the series long against its correlation time,
+  // and underestimates otherwise). Over 400 draws, the reported errors must match the scatter of
+  // the estimates: the rms of (estimate - truth) / error within 0.8 .. 1.25 (for 400 draws its
+  // sampling error is ~4 %, and blocking's estimate of the correlation time is uncertain by ~10 %).
+  // Independent-sample errors give sqrt(10) = 3.2: the check fails without the correction (it was
+  // so before 2026-12-15).
+  std::mt19937_64 rng(11);
+  std::normal_distribution<real> e(0, 1);
+  const real sigma = 5e-4, c = 0.01, k = 2 * kPi / 100, rho = std::exp(-1.0 / 5), sd = 0.05;
+  real pull_g = 0, pull_c = 0;
+  const int draws = 400;
+  for (int d = 0; d < draws; ++d) {
+    std::vector<real> t, amp, ph;
+    real ng = sd * e(rng), np = sd * e(rng);
+    for (int s = 0; s < 2000; ++s) {
+      ng = rho * ng + std::sqrt(1 - rho * rho) * sd * e(rng);
+      np = rho * np + std::sqrt(1 - rho * rho) * sd * e(rng);
+      t.push_back(200.0 + s);
+      amp.push_back(2 * std::exp(sigma * t.back() + ng));
+      ph.push_back(0.3 - k * c * t.back() + np);
+    }
+    const MeanError g = growth_rate(t, amp), v = phase_speed(t, ph, k);
+    pull_g += (g.mean - sigma) * (g.mean - sigma) / (g.error * g.error);
+    pull_c += (v.mean - c) * (v.mean - c) / (v.error * v.error);
+  }
+  EXPECT_GT(std::sqrt(pull_g / draws), 0.8);
+  EXPECT_LT(std::sqrt(pull_g / draws), 1.25);
+  EXPECT_GT(std::sqrt(pull_c / draws), 0.8);
+  EXPECT_LT(std::sqrt(pull_c / draws), 1.25);
+}
+
+TEST(BedAnalysis, SpaceTimeSpeedErrorMatchesTheScatter) {
+  // A sinusoid (amplitude 1, 4 wavelengths in 400 columns) moving at c = 0.1 column a sample under
+  // a noise that persists: each column's noise is AR(1) in time, sd 0.25, correlation time 5
+  // profiles (the bed's grains stay where they are between samples), so that successive shifts
+  // are correlated. Over 60 draws of 600 profiles:
+  //  - the reported error must not understate the scatter of the estimates: their sd over the
+  //    rms error below 1.3 (60 draws: ~9 % sampling error; 10 segments: ~25 %). It may overstate
+  //    it by up to sqrt(10) (ratio above 0.25): a profile's own error cancels between successive
+  //    segments, which the segments' spread does not know. Here it does (0.35 measured), because
+  //    this noise is mostly per profile; a straight line through the cumulative shift, as before
+  //    2026-12-15, understated the error 3.3 times even with its residuals' correlation time;
+  //  - the estimate is biased towards zero, because the noise that persists between two profiles
+  //    correlates at zero lag. Correlating only the band of modes m/2 .. 2m leaves ~1 % here (the
+  //    test bounds it at 2 %); over all modes it was -20 % at sd 0.5 (before 2026-12-15, with a
+  //    further -2 % from a wide parabola at sub-column shifts). This is why the phase drift of
+  //    the mode is the primary speed, and this one the cross-check.
+  std::mt19937_64 rng(12);
+  std::normal_distribution<real> e(0, 1);
+  const real L = 800, c = 0.1, rho = std::exp(-1.0 / 5), sd = 0.25;
+  const std::size_t m = 4, n = 400;
+  std::vector<real> est, err;
+  const int draws = 60;
+  for (int d = 0; d < draws; ++d) {
+    std::vector<real> t, noise(n);
+    for (real& v : noise) v = sd * e(rng);
+    std::vector<std::vector<real>> rows;
+    for (int s = 0; s < 600; ++s) {
+      t.push_back(2.0 * s);
+      std::vector<real> z = profile(n, L, 1, m, c, t.back(), 0.4, 0, rng);
+      for (std::size_t j = 0; j < n; ++j) {
+        noise[j] = rho * noise[j] + std::sqrt(1 - rho * rho) * sd * e(rng);
+        z[j] += noise[j];
+      }
+      rows.push_back(std::move(z));
+    }
+    const MeanError v = spacetime_speed(t, rows, L);
+    est.push_back(v.mean);
+    err.push_back(v.error);
+  }
+  const MeanError mean = mean_with_error(est);
+  real ms_err = 0;
+  for (real x : err) ms_err += x * x / draws;
+  const real ratio = mean.error * std::sqrt(static_cast<real>(draws)) / std::sqrt(ms_err);
+  EXPECT_GT(ratio, 0.25);
+  EXPECT_LT(ratio, 1.3);
+  EXPECT_NEAR(mean.mean, c, 0.02 * c);
 }
 
 #include "ripples/sim/dispersion.hpp"
@@ -141,6 +248,7 @@ TEST(Dispersion, RecoversTheCoefficientsAndTheMostUnstableWavelength) {
       pts.push_back({k, sig + err * e(rng), err});
     }
     const DispersionFit fit = fit_dispersion(pts, {pb, 0, 1}, {q, 0, 1});
+    EXPECT_TRUE(fit.has_maximum);
     as.push_back(fit.a.mean), bs.push_back(fit.b.mean), ls.push_back(fit.lambda_max.mean);
     ea += fit.a.error / 2000, eb += fit.b.error / 2000, el += fit.lambda_max.error / 2000;
   }
@@ -159,4 +267,17 @@ TEST(Dispersion, RecoversTheCoefficientsAndTheMostUnstableWavelength) {
   EXPECT_NEAR(sa / ea, 1, 0.1);
   EXPECT_NEAR(sb / eb, 1, 0.1);
   EXPECT_NEAR(sl / el, 1, 0.1);
+}
+
+TEST(Dispersion, AStableBedHasNoMostUnstableWavelength) {
+  // Every mode decays, faster the shorter (sigma = -0.01 k - 2 k^2, a < 0): no maximum at k > 0.
+  // The fit still reports a and b (a < 0 by many errors), says so, and gives no negative errors.
+  std::vector<GrowthPoint> pts;
+  for (real k : {0.02, 0.04, 0.06, 0.08}) pts.push_back({k, -0.01 * k - 2 * k * k, 1e-5});
+  const DispersionFit fit = fit_dispersion(pts, {0.05, 0.001, 4}, {2, 0.01, 4});
+  EXPECT_FALSE(fit.has_maximum);
+  EXPECT_LT(fit.a.mean + 10 * fit.a.error, 0);
+  EXPECT_GE(fit.lambda_max.error, 0);
+  EXPECT_GE(fit.k_max.error, 0);
+  EXPECT_NE(dispersion_toml(fit, pts, {0.05, 0.001, 4}, {2, 0.01, 4}).find("has_maximum = false"), std::string::npos);
 }

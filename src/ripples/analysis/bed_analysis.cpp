@@ -13,6 +13,24 @@ namespace {
 
 constexpr real kTwoPi = 2 * std::numbers::pi_v<real>;
 
+// Error of the slope of a least-squares line through serially correlated samples. The profiles
+// are sampled faster than their noise decorrelates (Z is a running average over
+// wind.averaging_time, and the grains near the surface move on longer times still), so the
+// residual-scatter error of fit_line, which takes the samples as independent, is too small by the
+// square root of the residuals' integrated correlation time in samples. That factor is measured by
+// blocking the residuals (Flyvbjerg & Petersen: (blocked error / naive error)^2), and is the
+// slope's variance inflation when the correlation time is short against the series (the abscissa
+// then barely changes over it). Never below the independent-sample error.
+real correlated_slope_error(std::span<const real> x, std::span<const real> y, const LineFit& f) {
+  std::vector<real> r(y.size());
+  for (std::size_t i = 0; i < y.size(); ++i) r[i] = y[i] - (f.a + f.b * x[i]);
+  const BlockedError be = blocked_mean(r);
+  real inflation = 1;
+  if (be.naive_error > 0 && std::isfinite(be.value.error))
+    inflation = std::fmax(1, (be.value.error / be.naive_error) * (be.value.error / be.naive_error));
+  return std::sqrt(f.var_b * inflation);
+}
+
 // Real -> half-complex transform of z (unnormalised), with FFTW's estimate planner.
 std::vector<std::complex<real>> r2c(std::span<const real> z) {
   const int n = static_cast<int>(z.size());
@@ -64,10 +82,12 @@ real centre_phase(std::complex<real> c, std::size_t m, std::size_t n) {
   return p - kTwoPi * std::round(p / kTwoPi);
 }
 
-// Circular cross-correlation sum_x a(x) b(x + s), for every lag s (in columns).
-std::vector<real> cross_correlation(std::span<const real> a, std::span<const real> b) {
+// Circular cross-correlation sum_x a(x) b(x + s), for every lag s (in columns); with a band, of
+// the profiles' modes lo..hi only.
+std::vector<real> cross_correlation(std::span<const real> a, std::span<const real> b, std::size_t lo = 0,
+                                    std::size_t hi = static_cast<std::size_t>(-1)) {
   std::vector<std::complex<real>> fa = r2c(a), fb = r2c(b);
-  for (std::size_t k = 0; k < fa.size(); ++k) fa[k] = std::conj(fa[k]) * fb[k];
+  for (std::size_t k = 0; k < fa.size(); ++k) fa[k] = k >= lo && k <= hi ? std::conj(fa[k]) * fb[k] : 0;
   std::vector<real> c = c2r(fa, a.size());
   for (auto& v : c) v /= static_cast<real>(a.size());
   return c;
@@ -96,6 +116,27 @@ Mode dominant_mode(std::span<const real> z, real length) {
   for (std::size_t m = 2; m < top; ++m)
     if (std::abs(f[m]) > std::abs(f[best])) best = m;
   return {best, length / static_cast<real>(best), 2 * std::abs(f[best]), centre_phase(f[best], best, z.size())};
+}
+
+Mode emerged_mode(std::span<const real> z0, std::span<const std::vector<real>> rows, real length) {
+  if (rows.empty()) throw std::invalid_argument("emerged_mode: no profiles");
+  const std::size_t n = z0.size();
+  std::vector<real> power;
+  std::vector<std::complex<real>> last;
+  for (const std::vector<real>& r : rows) {
+    if (r.size() != n) throw std::invalid_argument("emerged_mode: profiles of different sizes");
+    std::vector<real> d(n);
+    for (std::size_t j = 0; j < n; ++j) d[j] = r[j] - z0[j];
+    last = fourier_modes(d);
+    power.resize(last.size(), 0);
+    for (std::size_t m = 0; m < last.size(); ++m) power[m] += std::norm(last[m]) / static_cast<real>(rows.size());
+  }
+  const std::size_t top = n % 2 == 0 ? power.size() - 1 : power.size();  // leave out Nyquist
+  if (top < 2) throw std::invalid_argument("bed analysis: a profile needs at least 3 columns");
+  std::size_t best = 1;
+  for (std::size_t m = 2; m < top; ++m)
+    if (power[m] > power[best]) best = m;
+  return {best, length / static_cast<real>(best), 2 * std::sqrt(power[best]), centre_phase(last[best], best, n)};
 }
 
 real autocorrelation_wavelength(std::span<const real> z, real length) {
@@ -144,22 +185,30 @@ MeanError phase_speed(std::span<const real> t, std::span<const real> phase, real
     u[i] = u[i - 1] + d;
   }
   const LineFit f = fit_line(t, u);
-  return {-f.b / k, std::sqrt(f.var_b) / std::fabs(k), t.size()};
+  return {-f.b / k, correlated_slope_error(t, u, f) / std::fabs(k), t.size()};
 }
 
 real profile_shift(std::span<const real> a, std::span<const real> b, real length) {
   if (a.size() != b.size()) throw std::invalid_argument("profile_shift: profiles of different sizes");
   const std::size_t n = a.size();
-  const std::vector<real> c = cross_correlation(a, b);
+  // Of the band of modes m/2 .. 2m around the dominant mode m of a: the roughness of the bed that
+  // stays put between two profiles correlates at zero lag and pulls the shift towards zero (by
+  // ~20 % for noise half the amplitude, persisting over 10 samples, at 0.2 column a sample;
+  // BedAnalysis.SpaceTimeSpeedErrorMatchesTheScatter), and most of it lies outside the pattern's band.
+  const std::size_t m = dominant_mode(a, length).m;
+  const std::vector<real> c = cross_correlation(a, b, std::max<std::size_t>(1, m / 2), 2 * m);
   // A periodic pattern correlates equally at every multiple of its wavelength: the shift is the
   // lag nearest zero, within half the dominant wavelength of a either way.
-  const std::size_t reach = std::max<std::size_t>(1, n / (2 * dominant_mode(a, length).m));
+  const std::size_t reach = std::max<std::size_t>(1, n / (2 * m));
   std::size_t best = 0;
   for (std::size_t j = 1; j < reach; ++j) {
     if (c[j] > c[best]) best = j;
     if (c[n - j] > c[best]) best = n - j;
   }
-  real lag = static_cast<real>(best) + peak_offset(c, best, reach / 4);
+  // The band-limited correlation is smooth: a parabola through the three samples around the
+  // maximum has a bias of -(k dx)^2 / 12 of the shift (~3e-4 for 100 columns a wavelength), where
+  // one fitted over a quarter of the reach (as before 2026-12-15) had -2 %.
+  real lag = static_cast<real>(best) + peak_offset(c, best, 1);
   if (lag > static_cast<real>(n) / 2) lag -= static_cast<real>(n);
   return lag * length / static_cast<real>(n);
 }
@@ -167,12 +216,24 @@ real profile_shift(std::span<const real> a, std::span<const real> b, real length
 MeanError spacetime_speed(std::span<const real> t, std::span<const std::vector<real>> rows, real length) {
   if (t.size() != rows.size() || t.size() < 3) throw std::invalid_argument("spacetime_speed: needs >= 3 profiles");
   std::vector<real> x(t.size(), 0);
-  for (std::size_t i = 1; i < rows.size(); ++i) {
-    std::vector<real> a(rows[i - 1]), b(rows[i]);
-    x[i] = x[i - 1] + profile_shift(a, b, length);
+  for (std::size_t i = 1; i < rows.size(); ++i) x[i] = x[i - 1] + profile_shift(rows[i - 1], rows[i], length);
+  // The cumulative shift is partly a random walk (each shift's error is its own, not only the
+  // difference of two profiles' errors), whose residuals about a straight line are correlated
+  // over the whole record: no fit of it gives an honest error. The record is cut into
+  // kSpeedSegments consecutive segments instead; each gives the speed (shift over duration), and
+  // the speed is their mean with its standard error. The segments share their end profiles, whose
+  // own errors cancel in the mean but not in the spread: the error is conservative, by up to
+  // sqrt(10) when each profile's error is its own (BedAnalysis.SpaceTimeSpeedErrorMatchesTheScatter).
+  constexpr std::size_t kSpeedSegments = 10;
+  const std::size_t segments = std::min(kSpeedSegments, t.size() - 1);
+  std::vector<real> speeds;
+  for (std::size_t k = 0; k < segments; ++k) {
+    const std::size_t i0 = k * (t.size() - 1) / segments, i1 = (k + 1) * (t.size() - 1) / segments;
+    if (!(t[i1] > t[i0])) throw std::invalid_argument("spacetime_speed: times must increase");
+    speeds.push_back((x[i1] - x[i0]) / (t[i1] - t[i0]));
   }
-  const LineFit f = fit_line(t, x);
-  return {f.b, std::sqrt(f.var_b), t.size()};
+  const MeanError v = mean_with_error(speeds);
+  return {v.mean, v.error, t.size()};
 }
 
 MeanError growth_rate(std::span<const real> t, std::span<const real> amplitude) {
@@ -183,7 +244,7 @@ MeanError growth_rate(std::span<const real> t, std::span<const real> amplitude) 
     y[i] = std::log(amplitude[i]);
   }
   const LineFit f = fit_line(t, y);
-  return {f.b, std::sqrt(f.var_b), t.size()};
+  return {f.b, correlated_slope_error(t, y, f), t.size()};
 }
 
 }  // namespace ripples

@@ -30,6 +30,12 @@ Mode dominant_mode(std::span<const real> z, real length);
 // Mode m of the profile.
 Mode mode(std::span<const real> z, real length, std::size_t m);
 
+// The pattern that emerged on an initial profile z0: the mode of largest mean power of the change
+// Z(x, t) - z0(x) over `rows` (profiles from the end of a run), m = 1 .. N/2 - 1. The initial
+// bed's own undulations (a poured bed has a box-scale bump of ~0.4 d) stay out of it unless they
+// grow. amplitude: 2 sqrt(mean |change^(m)|^2); phase: that of the last row's change.
+Mode emerged_mode(std::span<const real> z0, std::span<const std::vector<real>> rows, real length);
+
 // Wavelength from the circular autocorrelation C(s): the position of the maximum of its first
 // positive lobe after its first zero crossing, refined by a parabola through the three samples
 // around it. Returns 0 when there is none within half the length (no pattern).
@@ -40,7 +46,8 @@ real rms_amplitude(std::span<const real> z);
 
 // Propagation speed of mode m from its phase over time: for Z = A cos(k (x - c t) + p0), the
 // phase falls as -k c t; the phases are unwrapped and fitted by a straight line. Returns c and
-// its error (from the fit's residual scatter).
+// its error (from the fit's residual scatter, inflated by the residuals' correlation time, which
+// blocking measures: the samples of a run are correlated).
 MeanError phase_speed(std::span<const real> t, std::span<const real> phase, real k);
 
 // Shift of profile b against profile a (periodic): the lag within half the dominant wavelength of
@@ -48,11 +55,13 @@ MeanError phase_speed(std::span<const real> t, std::span<const real> phase, real
 real profile_shift(std::span<const real> a, std::span<const real> b, real length);
 
 // Propagation speed from a space-time diagram Z[t][x] (rows of N values): the cumulative shift of
-// each profile against the previous one, fitted by a straight line in t.
+// each profile against the previous one (in the band of modes m/2 .. 2m of the dominant one),
+// over 10 consecutive segments of the record; the mean of the segments' speeds and its error.
 MeanError spacetime_speed(std::span<const real> t, std::span<const std::vector<real>> rows, real length);
 
 // Growth rate sigma of a mode from |Z^(k)|(t) = A0 exp(sigma t): a straight-line fit of
-// log |Z^(k)| in t (amplitudes must be > 0), with its error.
+// log |Z^(k)| in t (amplitudes must be > 0), with its error (inflated for correlated samples, as
+// for phase_speed).
 MeanError growth_rate(std::span<const real> t, std::span<const real> amplitude);
 
 }  // namespace ripples

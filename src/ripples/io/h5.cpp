@@ -410,6 +410,34 @@ std::vector<T> read_vector(const File& f, const std::string& name) {
   return v;
 }
 
+std::vector<std::vector<double>> read_rows(const File& f, const std::string& name, hsize_t first, hsize_t count) {
+  const std::string what = "cannot read " + name;
+  if (!exists(f, name)) f.fail("missing dataset " + name);
+  Id d(f.check(H5Dopen2(f, name.c_str(), H5P_DEFAULT), what), H5Dclose);
+  Id type(f.check(H5Dget_type(d), what), H5Tclose);
+  Id space(f.check(H5Dget_space(d), what), H5Sclose);
+  if (H5Tget_class(type) != H5T_FLOAT || f.check(H5Sget_simple_extent_ndims(space), what) != 2)
+    f.fail(fmt::format("{} is not a 2-D floating-point dataset", name));
+  hsize_t dims[2] = {0, 0};
+  f.check(H5Sget_simple_extent_dims(space, dims, nullptr), what);
+  if (first + count > dims[0] || count == 0)
+    f.fail(fmt::format("{} has {} rows: cannot read rows {} to {}", name, dims[0], first, first + count - 1));
+  const hsize_t stored = H5Dget_storage_size(d);
+  if (dims[1] > stored / sizeof(double) / std::max<hsize_t>(1, count))
+    f.fail(fmt::format("{} claims rows of {} values that its {} bytes cannot hold: the file is corrupt", name,
+                       dims[1], stored));
+  const hsize_t start[2] = {first, 0}, block[2] = {count, dims[1]};
+  f.check(H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, block, nullptr), what);
+  Id mem(f.check(H5Screate_simple(2, block, nullptr), what), H5Sclose);
+  std::vector<double> flat(count * dims[1]);
+  f.check(H5Dread(d, H5T_NATIVE_DOUBLE, mem, space, H5P_DEFAULT, flat.data()), what);
+  std::vector<std::vector<double>> rows(count);
+  for (hsize_t r = 0; r < count; ++r)
+    rows[r].assign(flat.begin() + static_cast<std::ptrdiff_t>(r * dims[1]),
+                   flat.begin() + static_cast<std::ptrdiff_t>((r + 1) * dims[1]));
+  return rows;
+}
+
 #define RIPPLES_H5_INSTANTIATE(T)                                                                  \
   template void write_dataset<T>(const File&, const std::string&, std::vector<hsize_t>, const T*); \
   template void append_row<T>(const File&, hid_t, const std::string&, const T*);                   \

@@ -152,5 +152,8 @@ std::vector<std::string> list_objects(const File& f);
 // A 1-D dataset of the class of T (integer or float), converted to T.
 template <class T>
 std::vector<T> read_vector(const File& f, const std::string& name);
+// Rows first .. first + count - 1 of a 2-D floating-point dataset (a space-time diagram), each as
+// a vector; a range past the last row is refused.
+std::vector<std::vector<double>> read_rows(const File& f, const std::string& name, hsize_t first, hsize_t count);
 
 }  // namespace ripples::h5

@@ -33,7 +33,8 @@ DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError eros
   const real da = 1 / (2 * beta), db = -alpha / (2 * beta * beta);
   r.k_max.error = std::sqrt(std::fmax(da * da * f.var_a + db * db * f.var_b - 2 * da * db * f.cov_ab, 0));
   r.lambda_max.mean = 2 * std::numbers::pi_v<real> / r.k_max.mean;
-  r.lambda_max.error = r.lambda_max.mean * r.k_max.error / std::fabs(r.k_max.mean);
+  r.lambda_max.error = std::fabs(r.lambda_max.mean) * r.k_max.error / std::fabs(r.k_max.mean);
+  r.has_maximum = alpha > 0 && beta > 0;
   r.chi2 = f.chi2;
   r.dof = k.size() - 2;
   return r;
@@ -48,6 +49,8 @@ std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoin
   pair("b", fit.b);
   pair("k_max", fit.k_max);
   pair("lambda_max", fit.lambda_max);
+  t += fmt::format("# false: a phi_b <= 0 or b q_s <= 0, sigma(k) has no maximum and k_max, lambda_max mean nothing\n"
+                   "has_maximum = {}\n", fit.has_maximum);
   pair("erosion_rate", erosion_rate);
   pair("q_s", q_s);
   t += fmt::format("chi2 = {:.6g}\ndof = {}\n", fit.chi2, fit.dof);

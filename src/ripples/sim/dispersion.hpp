@@ -23,6 +23,9 @@ struct GrowthPoint {
 struct DispersionFit {
   MeanError a, b;                    // dimensionless prefactors
   MeanError k_max, lambda_max;       // most unstable wavenumber [1/d] and wavelength [d]
+  // sigma has a maximum at k > 0 only when a phi_b > 0 (long waves grow) and b q_s > 0 (short
+  // ones decay); otherwise k_max and lambda_max are the formula's values, which mean nothing.
+  bool has_maximum = false;
   real chi2 = 0;
   std::size_t dof = 0;
 };

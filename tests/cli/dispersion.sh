@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# `ripples dispersion` end to end at small size (issue 5, items 3 and 10): three sine beds of the
+# 60 d box of sine_bed.toml as a sweep, the fit of sigma(k) in dispersion.toml, and the comparison
+# with the wavelength that emerged in a run from a flat bed (--flat-bed). The numbers of so short
+# and small a run mean nothing physically: this checks the plumbing, that the growth rates in
+# dispersion.toml are the runs' own fits of their recorded amplitudes, and the refusals.
+set -eu
+ripples=$1 data=$2
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+sed 's/^shape = "sine"/shape = "flat"/' "$data/cli/sine_bed.toml" > "$work/flat.toml"
+grep -q '^shape = "flat"' "$work/flat.toml"
+"$ripples" run "$work/flat.toml" -o "$work/flat" > "$work/flat.log" 2>&1 || { cat "$work/flat.log"; exit 1; }
+"$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d" --modes 1 2 3 -j 2 --flat-bed "$work/flat" \
+  > "$work/log" 2>&1 || { cat "$work/log"; exit 1; }
+grep -q "most unstable wavelength" "$work/log" || { cat "$work/log"; exit 1; }  # found, or "no most unstable ..."
+grep -q "^flat bed .*: mode [0-9]* emerged" "$work/log" || { cat "$work/log"; exit 1; }
+/usr/bin/python3 - "$work" <<'PY'
+import sys, tomllib, h5py, numpy as np, math
+w = sys.argv[1]
+d = tomllib.load(open(f"{w}/d/dispersion.toml", "rb"))
+pts = d["point"]
+assert len(pts) == 3, pts
+for m, p in zip([1, 2, 3], pts):
+    assert math.isclose(p["k"], 2 * math.pi * m / 60, rel_tol=1e-9), p
+    # The run's own summary holds the same fit of the same amplitudes (same binary; the error is
+    # written to 6 digits).
+    g, eg = h5py.File(f"{w}/d/{m - 1:03d}_wavenumber_mode={m}/run.h5", "r")["bed_analysis/summary/growth_rate"][:]
+    assert math.isclose(p["sigma"][0], g, rel_tol=1e-6, abs_tol=1e-12) and math.isclose(p["sigma"][1], eg, rel_tol=1e-5), (p, g, eg)
+for key in ["a", "b", "k_max", "lambda_max", "erosion_rate", "q_s"]:
+    assert len(d[key]) == 2 and all(math.isfinite(v) for v in d[key]) and d[key][1] >= 0, (key, d[key])
+assert d["has_maximum"] == (d["a"][0] > 0 and d["b"][0] > 0), d
+fb = d["flat_bed"]
+m = fb["mode"]
+assert 1 <= m < 15 and math.isclose(fb["wavelength"], 60 / m), fb
+assert math.isclose(fb["wavelength_range"][0], 60 / (m + 0.5)) and math.isclose(fb["wavelength_range"][1], 60 / (m - 0.5)), fb
+# The emerged mode is the largest of the mean power of Z - Z(0) over the last tenth of the profiles.
+f = h5py.File(f"{w}/flat/run.h5", "r")
+Z = f["bed_elevation/Z"][:]
+n = max(1, math.ceil(0.1 * (len(Z) - 1)))
+P = (np.abs(np.fft.rfft(Z[-n:] - Z[0], axis=1)) ** 2).mean(axis=0)
+assert 1 + int(np.argmax(P[1:len(P) - 1])) == m, (m, P[:8])
+assert fb["profiles"] == n and math.isclose(fb["time"][1], f["bed_elevation/time"][-1], rel_tol=1e-5), fb
+print(f"dispersion: lambda* = {d['lambda_max'][0]:.3g} +- {d['lambda_max'][1]:.2g}, flat bed mode {m}: passed")
+PY
+# A --flat-bed folder that does not exist is a command-line error (exit 2), before any run.
+set +e
+"$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d2" --modes 1 2 3 --flat-bed "$work/none" > "$work/bad.log" 2>&1
+rc=$?
+set -e
+[ "$rc" = 2 ] || { echo "expected exit 2, got $rc"; cat "$work/bad.log"; exit 1; }
+grep -q "flat-bed" "$work/bad.log" || { cat "$work/bad.log"; exit 1; }
+[ ! -e "$work/d2" ] || { echo "a refused command wrote $work/d2"; exit 1; }
+echo "cli.dispersion passed"
