@@ -1,0 +1,130 @@
+#!/usr/bin/python3
+"""The dispersion relation of the ripple instability (Duran, Claudin & Andreotti 2014, Fig. 3) from
+one or more `ripples dispersion` folders, one per wind (docs/ripples.md). Run with Debian's python3.
+
+  plot_dispersion.py DIR [DIR ...] [-o FIGDIR]
+
+Each DIR holds dispersion.toml (written by `ripples dispersion`) and the sine-bed runs of the sweep.
+Writes into FIGDIR (default the first DIR):
+  fig3a_dispersion.png   sigma(k) of every run with its error, the fit sigma = a phi_b k - b q_s k^2,
+                         the most unstable k* (when the fit has a maximum) and, when the folder was
+                         made with --flat-bed, the k of the pattern that emerged from a flat bed
+  fig3b_contributions.png  the growth rate split into the grains in reptation and in saltation
+                         (erosion minus deposition of each population at the bed level, projected on
+                         the mode: /diagnostics/summary/split of each run), against k
+and prints the numbers it draws.
+"""
+import argparse
+import glob
+import math
+import os
+import tomllib
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+COLOURS = ["#d62728", "#2ca02c", "#1f77b4", "#9467bd", "#ff7f0e"]
+
+
+def load(path):
+    with open(os.path.join(path, "dispersion.toml"), "rb") as f:
+        d = tomllib.load(f)
+    runs = []
+    for run in sorted(glob.glob(os.path.join(path, "*_wavenumber_mode=*"))):
+        if not os.path.exists(os.path.join(run, "summary.toml")):
+            continue
+        with open(os.path.join(run, "config.toml"), "rb") as f:
+            c = tomllib.load(f)
+        with h5py.File(os.path.join(run, "run.h5"), "r") as h:
+            s = h["diagnostics/summary"]
+            split = {k: s["split"][k][()] for k in s["split"]} if "split" in s else {}
+        m = c["bed"]["wavenumber_mode"]
+        runs.append({"k": 2 * math.pi * m / c["domain"]["lx"], "split": split, "u_star": c["wind"]["u_star"],
+                     "u_th": c["wind"]["u_threshold"]})
+    if not runs:
+        raise SystemExit(f"{path}: no finished runs")
+    d["runs"] = runs
+    u, uth = runs[0]["u_star"], runs[0]["u_th"]
+    d["label"] = f"u*/u_th = {u / uth:.2f}" if uth > 0 else f"u* = {u:.3g}"
+    return d
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dirs", nargs="+")
+    ap.add_argument("-o", "--out")
+    a = ap.parse_args()
+    out = a.out or a.dirs[0]
+    os.makedirs(out, exist_ok=True)
+    data = [load(p) for p in a.dirs]
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for d, col in zip(data, COLOURS):
+        k = np.array([p["k"] for p in d["point"]])
+        s = np.array([p["sigma"][0] for p in d["point"]])
+        e = np.array([p["sigma"][1] for p in d["point"]])
+        ax.errorbar(k, s, e, fmt="o", color=col, capsize=3, label=d["label"])
+        pb, q = d["erosion_rate"][0], d["q_s"][0]
+        kk = np.linspace(0, 1.1 * k.max(), 200)
+        ax.plot(kk, d["a"][0] * pb * kk - d["b"][0] * q * kk ** 2, "-", color=col, lw=1,
+                label=f"a = {d['a'][0]:.2g} ± {d['a'][1]:.1g}, b = {d['b'][0]:.2g} ± {d['b'][1]:.1g}")
+        print(f"{d['label']}: phi_b = {pb:.4g} ± {d['erosion_rate'][1]:.2g}, q_s = {q:.4g} ± {d['q_s'][1]:.2g}, "
+              f"a = {d['a'][0]:.3g} ± {d['a'][1]:.2g}, b = {d['b'][0]:.3g} ± {d['b'][1]:.2g}, "
+              f"chi2 = {d['chi2']:.3g} for {d['dof']} dof")
+        for kp, sp, ep in zip(k, s, e):
+            print(f"  k = {kp:.5f} (lambda = {2 * math.pi / kp:.1f} d): sigma = {sp:.3e} ± {ep:.1e}")
+        if d.get("has_maximum", True):
+            ks, eks = d["k_max"]
+            ax.axvspan(ks - eks, ks + eks, color=col, alpha=0.12, lw=0)
+            ax.axvline(ks, color=col, ls="--", lw=1)
+            print(f"  most unstable: k* = {ks:.4f} ± {eks:.4f} (lambda* = {d['lambda_max'][0]:.1f} "
+                  f"± {d['lambda_max'][1]:.1f} d)")
+        else:
+            print("  no most unstable wavelength: the fit has no maximum at k > 0")
+        if "flat_bed" in d:
+            fb = d["flat_bed"]
+            kf = 2 * math.pi / fb["wavelength"]
+            ax.axvline(kf, color=col, ls=":", lw=1.5)
+            lo, hi = fb["wavelength_range"]
+            print(f"  flat bed: mode {fb['mode']} emerged, lambda = {fb['wavelength']:.1f} d ({lo:.1f} .. {hi:.1f}), "
+                  f"amplitude {fb['amplitude']:.3g} d over t = {fb['time'][0]:.0f} .. {fb['time'][1]:.0f}")
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.set_xlabel("k d")
+    ax.set_ylabel("σ  [(g/d)^1/2]")
+    ax.set_xlim(left=0)
+    ax.set_title("Dispersion relation: dashed k* of the fit, dotted the flat bed's pattern", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    p = os.path.join(out, "fig3a_dispersion.png")
+    fig.savefig(p, dpi=150)
+    print("wrote", p)
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for d, col in zip(data, COLOURS):
+        rows = [(r["k"], r["split"]) for r in d["runs"] if "sigma_reptation" in r["split"]]
+        if not rows:
+            continue
+        k = np.array([r[0] for r in rows])
+        for key, fmt, name in [("sigma_reptation", "o-", "reptation"), ("sigma_saltation", "s--", "saltation")]:
+            v = np.array([r[1][key][0] for r in rows])
+            e = np.array([r[1][key][1] for r in rows])
+            ax.errorbar(k, v, e, fmt=fmt, color=col, capsize=3, ms=4, lw=1, label=f"{name}, {d['label']}")
+            print(f"{d['label']} {name}: " + ", ".join(f"k {a:.4f}: {b:.2e} ± {c:.1e}" for a, b, c in zip(k, v, e)))
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.set_xlabel("k d")
+    ax.set_ylabel("contribution to σ  [(g/d)^1/2]")
+    ax.set_xlim(left=0)
+    ax.set_title("Growth rate by population at the bed level (erosion − deposition on the mode)", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    p = os.path.join(out, "fig3b_contributions.png")
+    fig.savefig(p, dpi=150)
+    print("wrote", p)
+
+
+if __name__ == "__main__":
+    main()
