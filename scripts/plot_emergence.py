@@ -150,6 +150,8 @@ def figS1(f, out, change=False, lowpass=0.0):
     if "summary/followed_mode" in a:
         mode = int(a["summary/followed_mode"][()][0])
         label = f"|Z^| of mode {mode}"
+        if "summary/mode_amplitude" in a:  # a flat bed: the emerged mode at every sample
+            amp = a["summary/mode_amplitude"][()]
     else:  # a run still going: each sample holds its own dominant mode (sim/bed_output.cpp)
         mode = None
         label = "|Z^| of each profile's dominant mode (run not finished)"

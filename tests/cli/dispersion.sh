@@ -40,6 +40,12 @@ n = max(1, math.ceil(0.1 * (len(Z) - 1)))
 P = (np.abs(np.fft.rfft(Z[-n:] - Z[0], axis=1)) ** 2).mean(axis=0)
 assert 1 + int(np.argmax(P[1:len(P) - 1])) == m, (m, P[:8])
 assert fb["profiles"] == n and math.isclose(fb["time"][1], f["bed_elevation/time"][-1], rel_tol=1e-5), fb
+# The flat run's own summary follows the same mode, with its amplitude at every sample.
+b = f["bed_analysis"]
+assert np.allclose(b["time"][:], f["bed_elevation/time"][:]), "the bed recorder samples the wind's profiles"
+assert int(b["summary/followed_mode"][0]) == m, (b["summary/followed_mode"][:], m)
+A = 2 * np.abs(np.fft.rfft(Z, axis=1)[:, m]) / Z.shape[1]
+assert np.allclose(b["summary/mode_amplitude"][:], A, rtol=1e-9, atol=1e-12), (b["summary/mode_amplitude"][:3], A[:3])
 print(f"dispersion: lambda* = {d['lambda_max'][0]:.3g} +- {d['lambda_max'][1]:.2g}, flat bed mode {m}: passed")
 PY
 # A --flat-bed folder that does not exist is a command-line error (exit 2), before any run.

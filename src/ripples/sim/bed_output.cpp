@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <span>
 #include <stdexcept>
 
 #include "ripples/analysis/bed_analysis.hpp"
@@ -47,8 +48,14 @@ BedSummary BedRecorder::finish(real from) {
     if (t_[i] + 1e-9 >= from) t.push_back(t_[i]), rows.push_back(z_[i]);
   if (t.size() < 3) return s;
   const real L = cfg_.domain.lx;
-  s.mode = cfg_.bed.shape == BedShape::sine ? static_cast<std::size_t>(cfg_.bed.wavenumber_mode)
-                                            : dominant_mode(rows.back(), L).m;
+  if (cfg_.bed.shape == BedShape::sine) {
+    s.mode = static_cast<std::size_t>(cfg_.bed.wavenumber_mode);
+  } else {
+    // The pattern that emerged: the mode of largest power of Z - Z(t0) over the last tenth of all
+    // the profiles (not the dominant mode of Z, which on a poured bed is its box-scale bump).
+    const std::size_t n = z_.size(), last = std::max<std::size_t>(1, (n - 1 + 9) / 10);
+    s.mode = emerged_mode(z_.front(), std::span(z_).subspan(n - last), L).m;
+  }
   if (s.mode == 0 || s.mode >= rows.back().size() / 2) return s;
   s.wavelength = L / static_cast<real>(s.mode);
   std::vector<real> phase, amp;
@@ -64,6 +71,17 @@ BedSummary BedRecorder::finish(real from) {
   for (real a : amp) positive = positive && a > 0;
   if (positive) s.growth_rate = growth_rate(t, amp);
   out_.write_array("/bed_analysis/summary/followed_mode", std::vector<real>{static_cast<real>(s.mode), s.wavelength});
+  if (cfg_.bed.shape != BedShape::sine) {
+    // The followed mode at every sample (the running series hold each sample's dominant mode).
+    std::vector<real> all_amp, all_phase;
+    for (const auto& r : z_) {
+      const Mode m = mode(r, L, s.mode);
+      all_amp.push_back(m.amplitude);
+      all_phase.push_back(m.phase);
+    }
+    out_.write_array("/bed_analysis/summary/mode_amplitude", all_amp);
+    out_.write_array("/bed_analysis/summary/mode_phase", all_phase);
+  }
   out_.write_array("/bed_analysis/summary/speed_phase", std::vector<real>{s.speed_phase.mean, s.speed_phase.error});
   out_.write_array("/bed_analysis/summary/speed_spacetime",
                    std::vector<real>{s.speed_spacetime.mean, s.speed_spacetime.error});

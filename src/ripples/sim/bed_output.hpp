@@ -5,11 +5,14 @@
 //   /bed_analysis/wavelength_autocorrelation (T) from the autocorrelation (0: no pattern) [d]
 //   /bed_analysis/amplitude (T)                  sqrt(2) rms of Z [d]
 //   /bed_analysis/dominant_mode (T)              its mode number m
-//   /bed_analysis/mode_amplitude, mode_phase (T) |Z^| x 2 and phase of the followed mode m_f
+//   /bed_analysis/mode_amplitude, mode_phase (T) |Z^| x 2 and phase of the sine bed's mode, else
+//                                                of each sample's dominant mode
 // and at the end, /bed_analysis/summary/{followed_mode, speed_phase, speed_spacetime,
-// growth_rate} (value, error): the speed c from the phase drift of m_f and from the shifts
-// between successive profiles, and the growth rate sigma of m_f. The followed mode is the sine
-// bed's mode (bed.shape = "sine"), else the dominant mode of the last profile.
+// growth_rate} (value, error): the speed c from the phase drift of the followed mode m_f and from
+// the shifts between successive profiles, and the growth rate sigma of m_f. m_f is the sine bed's
+// mode (bed.shape = "sine"), else the mode that emerged (emerged_mode: the largest power of
+// Z - Z(t0) over the last tenth of the profiles), whose series over every sample are then
+// /bed_analysis/summary/{mode_amplitude, mode_phase} (T).
 #pragma once
 
 #include <vector>
