@@ -144,6 +144,12 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
   fmt::print("sigma = a phi_b k - b q_s k^2: a = {:.3g} +- {:.2g}, b = {:.3g} +- {:.2g} (phi_b = {:.4g}, q_s = {:.4g}); "
              "{} (chi2 = {:.3g} for {} dof); written to {}\n",
              fit.a.mean, fit.a.error, fit.b.mean, fit.b.error, phib.mean, qs.mean, most, fit.chi2, fit.dof, path);
+  if (fit.dof > 0 && fit.chi2 > 2 * static_cast<double>(fit.dof)) {
+    const double sc = std::sqrt(fit.chi2 / static_cast<double>(fit.dof));
+    fmt::print("the growth rates scatter {:.3g} times more than their errors: with the errors scaled so, a = {:.3g} +- {:.2g}, "
+               "b = {:.3g} +- {:.2g}, lambda* = {:.1f} +- {:.1f} d\n",
+               sc, fit.a.mean, fit.a.error * sc, fit.b.mean, fit.b.error * sc, fit.lambda_max.mean, fit.lambda_max.error * sc);
+  }
   if (em)
     fmt::print("flat bed {}: mode {} emerged (wavelength {:.1f} d, amplitude {:.3g} d, t = {:.0f} .. {:.0f}); {}\n",
                flat_bed, em->mode.m, em->mode.wavelength, em->mode.amplitude, em->t0, em->t1, most);

@@ -29,6 +29,10 @@ for m, p in zip([1, 2, 3], pts):
 for key in ["a", "b", "k_max", "lambda_max", "erosion_rate", "q_s"]:
     assert len(d[key]) == 2 and all(math.isfinite(v) for v in d[key]) and d[key][1] >= 0, (key, d[key])
 assert d["has_maximum"] == (d["a"][0] > 0 and d["b"][0] > 0), d
+scale = max(1.0, math.sqrt(d["chi2"] / d["dof"]))
+assert math.isclose(d["error_scale"], scale, rel_tol=1e-5), (d["error_scale"], scale)
+for key in ["a", "b", "lambda_max"]:
+    assert math.isclose(d[key + "_scaled_error"], d[key][1] * scale, rel_tol=1e-5), (key, d)
 fb = d["flat_bed"]
 m = fb["mode"]
 assert 1 <= m < 15 and math.isclose(fb["wavelength"], 60 / m), fb

@@ -54,6 +54,15 @@ std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoin
   pair("erosion_rate", erosion_rate);
   pair("q_s", q_s);
   t += fmt::format("chi2 = {:.6g}\ndof = {}\n", fit.chi2, fit.dof);
+  // The growth rates' errors are those of each run's own fit; a chi2 well above its dof says that
+  // the points scatter more than that (one realisation a mode: runs from different beds differ
+  // by more than one run's error). The errors scaled by sqrt(chi2 / dof) (when above 1) allow for it.
+  const real scale = fit.dof > 0 ? std::fmax(1, std::sqrt(fit.chi2 / static_cast<real>(fit.dof))) : 1;
+  t += fmt::format("# the errors above times sqrt(chi2 / dof) when that is above 1\nerror_scale = {:.6g}\n", scale);
+  auto scaled = [&](const char* n, MeanError m) { t += fmt::format("{}_scaled_error = {:.6g}\n", n, m.error * scale); };
+  scaled("a", fit.a);
+  scaled("b", fit.b);
+  scaled("lambda_max", fit.lambda_max);
   for (const GrowthPoint& p : points)
     t += fmt::format("\n[[point]]\nk = {:.10g}\nsigma = [{:.10g}, {:.6g}]\n", p.k, p.sigma, p.sigma_error);
   return t;
