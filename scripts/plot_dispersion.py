@@ -43,13 +43,17 @@ def load(path):
             s = h["diagnostics/summary"]
             split = {k: s["split"][k][()] for k in s["split"]} if "split" in s else {}
         m = c["bed"]["wavenumber_mode"]
-        runs.append({"k": 2 * math.pi * m / c["domain"]["lx"], "split": split, "u_star": c["wind"]["u_star"],
-                     "u_th": c["wind"]["u_threshold"]})
+        w = c["wind"]
+        runs.append({"k": 2 * math.pi * m / c["domain"]["lx"], "split": split, "u_star": w["u_star"],
+                     "u_th": w["u_threshold"], "ratio": w.get("u_star_over_threshold", 0.0)})
     if not runs:
         raise SystemExit(f"{path}: no finished runs")
     d["runs"] = runs
-    u, uth = runs[0]["u_star"], runs[0]["u_th"]
-    d["label"] = f"u*/u_th = {u / uth:.2f}" if uth > 0 else f"u* = {u:.3g}"
+    u, uth, ratio = runs[0]["u_star"], runs[0]["u_th"], runs[0]["ratio"]
+    if ratio > 0:  # the forcing given as u_*/u_th (wind.u_star is then 0 in the configuration)
+        d["label"] = f"u*/u_th = {ratio:g}"
+    else:
+        d["label"] = f"u*/u_th = {u / uth:.2f}" if uth > 0 else f"u* = {u:.3g}"
     return d
 
 
@@ -70,8 +74,10 @@ def main():
         ax.errorbar(k, s, e, fmt="o", color=col, capsize=3, label=d["label"])
         pb, q = d["erosion_rate"][0], d["q_s"][0]
         kk = np.linspace(0, 1.1 * k.max(), 200)
+        sc = d.get("error_scale", 1.0)
         ax.plot(kk, d["a"][0] * pb * kk - d["b"][0] * q * kk ** 2, "-", color=col, lw=1,
-                label=f"a = {d['a'][0]:.2g} ± {d['a'][1]:.1g}, b = {d['b'][0]:.2g} ± {d['b'][1]:.1g}")
+                label=f"a = {d['a'][0]:.2g} ± {d['a'][1] * sc:.1g}, b = {d['b'][0]:.2g} ± {d['b'][1] * sc:.1g}"
+                + (f" (errors × sqrt(χ²/dof) = {sc:.2g})" if sc > 1 else ""))
         print(f"{d['label']}: phi_b = {pb:.4g} ± {d['erosion_rate'][1]:.2g}, q_s = {q:.4g} ± {d['q_s'][1]:.2g}, "
               f"a = {d['a'][0]:.3g} ± {d['a'][1]:.2g}, b = {d['b'][0]:.3g} ± {d['b'][1]:.2g}, "
               f"chi2 = {d['chi2']:.3g} for {d['dof']} dof")
