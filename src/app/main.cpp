@@ -79,7 +79,7 @@ Emerged emerged_wavelength(const std::string& run_dir, real fraction) {
 
 int run_dispersion(const std::string& case_file, const std::string& dir, const std::vector<int>& modes,
                    double amplitude, std::optional<double> duration, std::size_t jobs, const std::string& flat_bed,
-                   const char* argv0) {
+                   const std::vector<std::uint64_t>& seeds, const char* argv0) {
   std::string origin, base_dir;
   const std::string text = read_case(case_file, origin, base_dir);
   if (modes.size() < 3) throw ConfigError("dispersion: give at least three --modes");
@@ -88,11 +88,18 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
   if (duration) fixed.emplace_back("time.duration", fmt::format("{:.17g}", *duration));
   std::vector<std::string> values;
   for (int m : modes) values.push_back(std::to_string(m));
-  SweepPlan plan = make_sweep(text, origin, base_dir, fixed, {{"bed.wavenumber_mode", values}}, dir);
+  // With --seeds, each mode is run on several beds (realisations): a grid of mode x seed.
+  std::vector<std::pair<std::string, std::vector<std::string>>> grid = {{"bed.wavenumber_mode", values}};
+  if (!seeds.empty()) {
+    std::vector<std::string> sv;
+    for (std::uint64_t sd : seeds) sv.push_back(std::to_string(sd));
+    grid.emplace_back("bed.seed", sv);
+  }
+  SweepPlan plan = make_sweep(text, origin, base_dir, fixed, grid, dir);
   plan.jobs = jobs;
   const SweepOutcome o = run_sweep(plan, self_executable(argv0));
   const int code = report(o, dir);
-  std::vector<GrowthPoint> pts;
+  std::vector<GrowthPoint> runs;
   std::vector<real> er, eer, q, eq;
   for (const SweepRow& row : read_sweep_results(plan)) {
     if (!row.finished) continue;
@@ -111,13 +118,14 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
       continue;
     }
     const MeanError g = growth_rate(tw, aw);
-    pts.push_back({2 * std::numbers::pi / (c.domain.lx / c.bed.wavenumber_mode), g.mean, g.error});
+    runs.push_back({2 * std::numbers::pi / (c.domain.lx / c.bed.wavenumber_mode), g.mean, g.error});
     if (std::isfinite(row.summary.erosion_rate) && row.summary.erosion_rate_error > 0) {
       er.push_back(row.summary.erosion_rate), eer.push_back(row.summary.erosion_rate_error);
       q.push_back(row.summary.q_s), eq.push_back(row.summary.q_s_error);
     }
   }
   if (er.empty()) throw std::runtime_error("dispersion: no run measured an erosion rate and a flux");
+  const std::vector<GrowthPoint> pts = combine_realisations(runs);
   const MeanError phib = mean_with_error(er), qs = mean_with_error(q);
   const DispersionFit fit = fit_dispersion(pts, phib, qs);
   const std::string path = (std::filesystem::path(dir) / "dispersion.toml").string();
@@ -136,8 +144,9 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
   }
   std::ofstream(path) << text_out;
   for (const GrowthPoint& p : pts)
-    fmt::print("  k = {:.5f} 1/d (lambda = {:.1f} d): sigma = {:.4g} +- {:.2g} sqrt(g/d)\n", p.k,
-               2 * std::numbers::pi / p.k, p.sigma, p.sigma_error);
+    fmt::print("  k = {:.5f} 1/d (lambda = {:.1f} d): sigma = {:.4g} +- {:.2g} sqrt(g/d){}\n", p.k,
+               2 * std::numbers::pi / p.k, p.sigma, p.sigma_error,
+               p.realisations > 1 ? fmt::format(" ({} realisations)", p.realisations) : std::string());
   const std::string most = fit.has_maximum ? fmt::format("most unstable wavelength {:.1f} +- {:.1f} d", fit.lambda_max.mean,
                                                           fit.lambda_max.error)
                                            : std::string("no most unstable wavelength (a <= 0 or b <= 0)");
@@ -263,6 +272,10 @@ int main(int argc, char** argv) {
   dispersion->add_option("--duration", dis_duration, "simulated time of each run [sqrt(d/g)]");
   dispersion->add_option("-j,--jobs", dis_jobs, "runs at once (default: the cores)");
   std::string dis_flat;
+  std::vector<std::uint64_t> dis_seeds;
+  dispersion->add_option("--seeds", dis_seeds,
+                         "bed.seed values: every mode on as many beds, sigma their mean with their scatter (default: "
+                         "the case's one bed)");
   dispersion->add_option("--flat-bed", dis_flat,
                          "a run from a flat bed at the same wind (its folder): compare the wavelength that emerged in it "
                          "with the most unstable one")
@@ -302,7 +315,7 @@ int main(int argc, char** argv) {
       if (sweep_jobs > 0) plan.jobs = sweep_jobs;
       return report(run_sweep(plan, self_executable(argv[0])), sweep_dir);
     }
-    if (*dispersion) return run_dispersion(dis_case, dis_dir, dis_modes, dis_amp, dis_duration, dis_jobs, dis_flat, argv[0]);
+    if (*dispersion) return run_dispersion(dis_case, dis_dir, dis_modes, dis_amp, dis_duration, dis_jobs, dis_flat, dis_seeds, argv[0]);
     if (*threshold) return run_threshold(th_case, th_dir, th_u, th_duration, th_jobs, th_spin, th_spin_time, argv[0]);
     if (*bed) {
       const std::size_t n = make_bed(load(bed_cfg_file), bed_out);

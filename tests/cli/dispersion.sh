@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `ripples dispersion` end to end at small size (issue 5, items 3 and 10): three sine beds of the
-# 60 d box of sine_bed.toml as a sweep, the fit of sigma(k) in dispersion.toml, and the comparison
-# with the wavelength that emerged in a run from a flat bed (--flat-bed). The numbers of so short
+# 60 d box of sine_bed.toml, each on two beds (--seeds), as a sweep, the fit of sigma(k) in
+# dispersion.toml, and the comparison with the wavelength that emerged in a run from a flat bed (--flat-bed). The numbers of so short
 # and small a run mean nothing physically: this checks the plumbing, that the growth rates in
 # dispersion.toml are the runs' own fits of their recorded amplitudes, and the refusals.
 set -eu
@@ -10,7 +10,7 @@ work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 sed 's/^shape = "sine"/shape = "flat"/' "$data/cli/sine_bed.toml" > "$work/flat.toml"
 grep -q '^shape = "flat"' "$work/flat.toml"
 "$ripples" run "$work/flat.toml" -o "$work/flat" > "$work/flat.log" 2>&1 || { cat "$work/flat.log"; exit 1; }
-"$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d" --modes 1 2 3 -j 2 --flat-bed "$work/flat" \
+"$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d" --modes 1 2 3 --seeds 2 3 -j 2 --flat-bed "$work/flat" \
   > "$work/log" 2>&1 || { cat "$work/log"; exit 1; }
 grep -q "most unstable wavelength" "$work/log" || { cat "$work/log"; exit 1; }  # found, or "no most unstable ..."
 grep -q "^flat bed .*: mode [0-9]* emerged" "$work/log" || { cat "$work/log"; exit 1; }
@@ -22,10 +22,19 @@ pts = d["point"]
 assert len(pts) == 3, pts
 for m, p in zip([1, 2, 3], pts):
     assert math.isclose(p["k"], 2 * math.pi * m / 60, rel_tol=1e-9), p
-    # The run's own summary holds the same fit of the same amplitudes (same binary; the error is
-    # written to 6 digits).
-    g, eg = h5py.File(f"{w}/d/{m - 1:03d}_wavenumber_mode={m}/run.h5", "r")["bed_analysis/summary/growth_rate"][:]
-    assert math.isclose(p["sigma"][0], g, rel_tol=1e-6, abs_tol=1e-12) and math.isclose(p["sigma"][1], eg, rel_tol=1e-5), (p, g, eg)
+    # Two beds a mode (--seeds 2 3: runs 2(m-1) and 2(m-1)+1): each run's own summary holds the fit
+    # of its recorded amplitudes (same binary); the point is their mean, with the larger of their
+    # scatter and their own errors (the error is written to 6 digits).
+    ge = []
+    for i, seed in enumerate([2, 3]):
+        run = f"{w}/d/{2 * (m - 1) + i:03d}_wavenumber_mode={m}_seed={seed}"
+        ge.append(h5py.File(f"{run}/run.h5", "r")["bed_analysis/summary/growth_rate"][:])
+        assert tomllib.load(open(f"{run}/config.toml", "rb"))["bed"]["seed"] == seed
+    g = np.array(ge)
+    mean = g[:, 0].mean()
+    err = math.sqrt(max(g[:, 0].var(ddof=1), (g[:, 1] ** 2).mean()) / 2)
+    assert p["realisations"] == 2, p
+    assert math.isclose(p["sigma"][0], mean, rel_tol=1e-6, abs_tol=1e-12) and math.isclose(p["sigma"][1], err, rel_tol=1e-5), (p, g)
 for key in ["a", "b", "k_max", "lambda_max", "erosion_rate", "q_s"]:
     assert len(d[key]) == 2 and all(math.isfinite(v) for v in d[key]) and d[key][1] >= 0, (key, d[key])
 assert d["has_maximum"] == (d["a"][0] > 0 and d["b"][0] > 0), d

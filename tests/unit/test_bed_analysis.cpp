@@ -281,3 +281,24 @@ TEST(Dispersion, AStableBedHasNoMostUnstableWavelength) {
   EXPECT_GE(fit.k_max.error, 0);
   EXPECT_NE(dispersion_toml(fit, pts, {0.05, 0.001, 4}, {2, 0.01, 4}).find("has_maximum = false"), std::string::npos);
 }
+
+TEST(Dispersion, RealisationsCombineIntoOneGrowthRateEachWithTheirScatter) {
+  // k = 0.1: three beds give 1, 2, 6 (x 1e-4) with errors 0.1e-4 each: the mean is 3e-4, the sample
+  // sd sqrt(7) e-4, the error sqrt(7/3) e-4 (the scatter wins). k = 0.2: two beds of equal sigma,
+  // errors 3e-4 and 4e-4: no scatter, so the runs' rms error / sqrt(2) = sqrt(12.5 / 2) e-4. k = 0.3:
+  // one run, kept as it is.
+  const std::vector<GrowthPoint> runs = {{0.1, 1e-4, 1e-5}, {0.2, 5e-4, 3e-4}, {0.1, 2e-4, 1e-5},
+                                         {0.3, -1e-3, 2e-4}, {0.1, 6e-4, 1e-5}, {0.2, 5e-4, 4e-4}};
+  const std::vector<GrowthPoint> p = combine_realisations(runs);
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_DOUBLE_EQ(p[0].k, 0.1);
+  EXPECT_EQ(p[0].realisations, 3u);
+  EXPECT_NEAR(p[0].sigma, 3e-4, 1e-15);
+  EXPECT_NEAR(p[0].sigma_error, std::sqrt(7.0 / 3) * 1e-4, 1e-15);
+  EXPECT_EQ(p[1].realisations, 2u);
+  EXPECT_NEAR(p[1].sigma, 5e-4, 1e-15);
+  EXPECT_NEAR(p[1].sigma_error, std::sqrt(12.5 / 2) * 1e-4, 1e-15);
+  EXPECT_EQ(p[2].realisations, 1u);
+  EXPECT_DOUBLE_EQ(p[2].sigma, -1e-3);
+  EXPECT_DOUBLE_EQ(p[2].sigma_error, 2e-4);
+}

@@ -8,6 +8,27 @@
 
 namespace ripples {
 
+std::vector<GrowthPoint> combine_realisations(std::span<const GrowthPoint> runs) {
+  std::vector<GrowthPoint> out;
+  std::vector<bool> used(runs.size(), false);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (used[i]) continue;
+    std::vector<real> s, e;
+    for (std::size_t j = i; j < runs.size(); ++j)
+      if (!used[j] && std::fabs(runs[j].k - runs[i].k) <= 1e-12 * std::fabs(runs[i].k)) {
+        used[j] = true;
+        s.push_back(runs[j].sigma);
+        e.push_back(runs[j].sigma_error);
+      }
+    const auto n = static_cast<real>(s.size());
+    real mean = 0, var = 0, e2 = 0;
+    for (std::size_t j = 0; j < s.size(); ++j) mean += s[j] / n, e2 += e[j] * e[j] / n;
+    for (real v : s) var += s.size() > 1 ? (v - mean) * (v - mean) / (n - 1) : 0;
+    out.push_back({runs[i].k, mean, std::sqrt(std::fmax(var, e2) / n), s.size()});
+  }
+  return out;
+}
+
 DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError erosion_rate, MeanError q_s) {
   std::vector<real> k, y, s;
   for (const GrowthPoint& p : points) {
@@ -64,7 +85,8 @@ std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoin
   scaled("b", fit.b);
   scaled("lambda_max", fit.lambda_max);
   for (const GrowthPoint& p : points)
-    t += fmt::format("\n[[point]]\nk = {:.10g}\nsigma = [{:.10g}, {:.6g}]\n", p.k, p.sigma, p.sigma_error);
+    t += fmt::format("\n[[point]]\nk = {:.10g}\nsigma = [{:.10g}, {:.6g}]\nrealisations = {}\n", p.k, p.sigma,
+                     p.sigma_error, p.realisations);
   return t;
 }
 

@@ -18,7 +18,15 @@ namespace ripples {
 struct GrowthPoint {
   real k = 0;                        // [1/d]
   real sigma = 0, sigma_error = 0;   // [sqrt(g/d)]
+  std::size_t realisations = 1;      // runs (beds) behind sigma
 };
+
+// One growth rate per wavenumber from several realisations (runs from different beds) of each:
+// the mean of their sigma, with the larger of two errors: the realisations' scatter (sample
+// standard deviation / sqrt(n)) and the runs' own errors (their rms / sqrt(n)). With n = 1 the
+// run's own error. The scatter of a few realisations is itself uncertain (n = 2: one degree of
+// freedom), which is why the runs' errors bound it from below.
+std::vector<GrowthPoint> combine_realisations(std::span<const GrowthPoint> runs);
 
 struct DispersionFit {
   MeanError a, b;                    // dimensionless prefactors
