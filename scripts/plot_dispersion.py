@@ -6,7 +6,8 @@ one or more `ripples dispersion` folders, one per wind (docs/ripples.md). Run wi
 
 Each DIR holds dispersion.toml (written by `ripples dispersion`) and the sine-bed runs of the sweep.
 Writes into FIGDIR (default the first DIR):
-  fig3a_dispersion.png   sigma(k) of every run with its error, the fit sigma = a phi_b k - b q_s k^2,
+  fig3a_dispersion.png   sigma(k) of every mode with its error (with --seeds, each bed's too), the fit
+                         sigma = a phi_b k - b q_s k^2,
                          the most unstable k* (when the fit has a maximum) and, when the folder was
                          made with --flat-bed, the k of the pattern that emerged from a flat bed
   fig3b_contributions.png  the growth rate split into the grains in reptation and in saltation
@@ -42,9 +43,10 @@ def load(path):
         with h5py.File(os.path.join(run, "run.h5"), "r") as h:
             s = h["diagnostics/summary"]
             split = {k: s["split"][k][()] for k in s["split"]} if "split" in s else {}
+            g = h["bed_analysis/summary/growth_rate"][()] if "bed_analysis/summary/growth_rate" in h else [np.nan, np.nan]
         m = c["bed"]["wavenumber_mode"]
         w = c["wind"]
-        runs.append({"k": 2 * math.pi * m / c["domain"]["lx"], "split": split, "u_star": w["u_star"],
+        runs.append({"k": 2 * math.pi * m / c["domain"]["lx"], "split": split, "u_star": w["u_star"], "sigma": g[0],
                      "u_th": w["u_threshold"], "ratio": w.get("u_star_over_threshold", 0.0)})
     if not runs:
         raise SystemExit(f"{path}: no finished runs")
@@ -72,6 +74,9 @@ def main():
         s = np.array([p["sigma"][0] for p in d["point"]])
         e = np.array([p["sigma"][1] for p in d["point"]])
         ax.errorbar(k, s, e, fmt="o", color=col, capsize=3, label=d["label"])
+        if any(p.get("realisations", 1) > 1 for p in d["point"]):  # each bed's own growth rate
+            ax.plot([r["k"] for r in d["runs"]], [r["sigma"] for r in d["runs"]], "x", color=col, ms=5, alpha=0.6,
+                    label="each bed (the point: their mean)")
         pb, q = d["erosion_rate"][0], d["q_s"][0]
         kk = np.linspace(0, 1.1 * k.max(), 200)
         sc = d.get("error_scale", 1.0)
