@@ -99,7 +99,7 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
   plan.jobs = jobs;
   const SweepOutcome o = run_sweep(plan, self_executable(argv0));
   const int code = report(o, dir);
-  std::vector<GrowthPoint> runs;
+  std::vector<GrowthPoint> runs, run_speeds;
   std::vector<real> er, eer, q, eq;
   for (const SweepRow& row : read_sweep_results(plan)) {
     if (!row.finished) continue;
@@ -109,27 +109,31 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
     // summary holds the same fit, by the estimator of the binary that ran it).
     const std::vector<real> t = h5::read_vector<real>(f, "/bed_analysis/time");
     const std::vector<real> a = h5::read_vector<real>(f, "/bed_analysis/mode_amplitude");
-    std::vector<real> tw, aw;
-    for (std::size_t i = 0; i < t.size() && i < a.size(); ++i)
-      if (t[i] + 1e-9 >= c.output.average_start && a[i] > 0) tw.push_back(t[i]), aw.push_back(a[i]);
+    const std::vector<real> ph = h5::read_vector<real>(f, "/bed_analysis/mode_phase");
+    std::vector<real> tw, aw, pw;
+    for (std::size_t i = 0; i < t.size() && i < a.size() && i < ph.size(); ++i)
+      if (t[i] + 1e-9 >= c.output.average_start && a[i] > 0) tw.push_back(t[i]), aw.push_back(a[i]), pw.push_back(ph[i]);
     if (tw.size() < 3) {
       fmt::print(stderr, "ripples: dispersion: {} has {} bed samples from output.average_start = {}: left out\n",
                  row.run->name, tw.size(), c.output.average_start);
       continue;
     }
     const MeanError g = growth_rate(tw, aw);
-    runs.push_back({2 * std::numbers::pi / (c.domain.lx / c.bed.wavenumber_mode), g.mean, g.error});
+    const real k = 2 * std::numbers::pi / (c.domain.lx / c.bed.wavenumber_mode);
+    runs.push_back({k, g.mean, g.error});
+    const MeanError v = phase_speed(tw, pw, k);  // the mode's speed, from its phase drift
+    run_speeds.push_back({k, v.mean, v.error});
     if (std::isfinite(row.summary.erosion_rate) && row.summary.erosion_rate_error > 0) {
       er.push_back(row.summary.erosion_rate), eer.push_back(row.summary.erosion_rate_error);
       q.push_back(row.summary.q_s), eq.push_back(row.summary.q_s_error);
     }
   }
   if (er.empty()) throw std::runtime_error("dispersion: no run measured an erosion rate and a flux");
-  const std::vector<GrowthPoint> pts = combine_realisations(runs);
+  const std::vector<GrowthPoint> pts = combine_realisations(runs), speeds = combine_realisations(run_speeds);
   const MeanError phib = mean_with_error(er), qs = mean_with_error(q);
   const DispersionFit fit = fit_dispersion(pts, phib, qs);
   const std::string path = (std::filesystem::path(dir) / "dispersion.toml").string();
-  std::string text_out = dispersion_toml(fit, pts, phib, qs);
+  std::string text_out = dispersion_toml(fit, pts, phib, qs, speeds);
   std::optional<Emerged> em;
   if (!flat_bed.empty()) {
     em = emerged_wavelength(flat_bed, 0.1);
@@ -143,10 +147,12 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
         flat_bed, em->t0, em->t1, em->profiles, em->mode.m, em->mode.wavelength, lo, hi, em->mode.amplitude);
   }
   std::ofstream(path) << text_out;
-  for (const GrowthPoint& p : pts)
-    fmt::print("  k = {:.5f} 1/d (lambda = {:.1f} d): sigma = {:.4g} +- {:.2g} sqrt(g/d){}\n", p.k,
-               2 * std::numbers::pi / p.k, p.sigma, p.sigma_error,
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const GrowthPoint& p = pts[i];
+    fmt::print("  k = {:.5f} 1/d (lambda = {:.1f} d): sigma = {:.4g} +- {:.2g} sqrt(g/d), c = {:.3g} +- {:.2g} sqrt(g d){}\n",
+               p.k, 2 * std::numbers::pi / p.k, p.sigma, p.sigma_error, speeds[i].sigma, speeds[i].sigma_error,
                p.realisations > 1 ? fmt::format(" ({} realisations)", p.realisations) : std::string());
+  }
   const std::string most = fit.has_maximum ? fmt::format("most unstable wavelength {:.1f} +- {:.1f} d", fit.lambda_max.mean,
                                                           fit.lambda_max.error)
                                            : std::string("no most unstable wavelength (a <= 0 or b <= 0)");

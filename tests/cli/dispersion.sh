@@ -25,11 +25,17 @@ for m, p in zip([1, 2, 3], pts):
     # Two beds a mode (--seeds 2 3: runs 2(m-1) and 2(m-1)+1): each run's own summary holds the fit
     # of its recorded amplitudes (same binary); the point is their mean, with the larger of their
     # scatter and their own errors (the error is written to 6 digits).
-    ge = []
+    ge, ce = [], []
     for i, seed in enumerate([2, 3]):
         run = f"{w}/d/{2 * (m - 1) + i:03d}_wavenumber_mode={m}_seed={seed}"
         ge.append(h5py.File(f"{run}/run.h5", "r")["bed_analysis/summary/growth_rate"][:])
+        ce.append(h5py.File(f"{run}/run.h5", "r")["bed_analysis/summary/speed_phase"][:])
         assert tomllib.load(open(f"{run}/config.toml", "rb"))["bed"]["seed"] == seed
+    # The speed beside it: the runs' own phase-drift speeds, combined the same way.
+    c = np.array(ce)
+    cerr = math.sqrt(max(c[:, 0].var(ddof=1), (c[:, 1] ** 2).mean()) / 2)
+    assert math.isclose(p["speed"][0], c[:, 0].mean(), rel_tol=1e-6, abs_tol=1e-12), (p, c)
+    assert math.isclose(p["speed"][1], cerr, rel_tol=1e-5), (p, c)
     g = np.array(ge)
     mean = g[:, 0].mean()
     err = math.sqrt(max(g[:, 0].var(ddof=1), (g[:, 1] ** 2).mean()) / 2)

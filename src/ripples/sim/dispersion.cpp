@@ -62,7 +62,9 @@ DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError eros
 }
 
 std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoint> points, MeanError erosion_rate,
-                            MeanError q_s) {
+                            MeanError q_s, std::span<const GrowthPoint> speeds) {
+  if (!speeds.empty() && speeds.size() != points.size())
+    throw std::invalid_argument("dispersion_toml: one speed per point, or none");
   std::string t = "# Dispersion relation sigma = a phi_b k - b q_s k^2 (`ripples dispersion`, docs/ripples.md):\n"
                   "# values with their standard errors; k in 1/d, sigma in sqrt(g/d), lambda in d.\n";
   auto pair = [&](const char* n, MeanError m) { t += fmt::format("{} = [{:.10g}, {:.6g}]\n", n, m.mean, m.error); };
@@ -84,9 +86,12 @@ std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoin
   scaled("a", fit.a);
   scaled("b", fit.b);
   scaled("lambda_max", fit.lambda_max);
-  for (const GrowthPoint& p : points)
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const GrowthPoint& p = points[i];
     t += fmt::format("\n[[point]]\nk = {:.10g}\nsigma = [{:.10g}, {:.6g}]\nrealisations = {}\n", p.k, p.sigma,
                      p.sigma_error, p.realisations);
+    if (!speeds.empty()) t += fmt::format("speed = [{:.10g}, {:.6g}]\n", speeds[i].sigma, speeds[i].sigma_error);
+  }
   return t;
 }
 

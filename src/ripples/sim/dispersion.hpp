@@ -41,7 +41,9 @@ struct DispersionFit {
 // erosion_rate (phi_b) and q_s with their errors, which add to the errors of a and b.
 DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError erosion_rate, MeanError q_s);
 
+// speeds (optional, one per point, same order; GrowthPoint's sigma fields holding c and its
+// error): each mode's propagation speed from its phase drift, written beside its growth rate.
 std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoint> points, MeanError erosion_rate,
-                            MeanError q_s);
+                            MeanError q_s, std::span<const GrowthPoint> speeds = {});
 
 }  // namespace ripples
