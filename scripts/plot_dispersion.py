@@ -59,6 +59,20 @@ def load(path):
     return d
 
 
+def finish(fig, ax, ylabel, title, path):
+    """Axes against k from 0 with the zero line, then writes the figure."""
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.set_xlabel("k d")
+    ax.set_ylabel(ylabel)
+    ax.set_xlim(left=0)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    print("wrote", path)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dirs", nargs="+")
@@ -103,16 +117,8 @@ def main():
             lo, hi = fb["wavelength_range"]
             print(f"  flat bed: mode {fb['mode']} emerged, lambda = {fb['wavelength']:.1f} d ({lo:.1f} .. {hi:.1f}), "
                   f"amplitude {fb['amplitude']:.3g} d over t = {fb['time'][0]:.0f} .. {fb['time'][1]:.0f}")
-    ax.axhline(0, color="0.5", lw=0.8)
-    ax.set_xlabel("k d")
-    ax.set_ylabel("σ  [(g/d)^1/2]")
-    ax.set_xlim(left=0)
-    ax.set_title("Dispersion relation: dashed k* of the fit, dotted the flat bed's pattern", fontsize=9)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    p = os.path.join(out, "fig3a_dispersion.png")
-    fig.savefig(p, dpi=150)
-    print("wrote", p)
+    finish(fig, ax, "σ  [(g/d)^1/2]", "Dispersion relation: dashed k* of the fit, dotted the flat bed's pattern",
+           os.path.join(out, "fig3a_dispersion.png"))
 
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for d, col in zip(data, COLOURS):
@@ -125,16 +131,9 @@ def main():
             e = np.array([r[1][key][1] for r in rows])
             ax.errorbar(k, v, e, fmt=fmt, color=col, capsize=3, ms=4, lw=1, label=f"{name}, {d['label']}")
             print(f"{d['label']} {name}: " + ", ".join(f"k {a:.4f}: {b:.2e} ± {c:.1e}" for a, b, c in zip(k, v, e)))
-    ax.axhline(0, color="0.5", lw=0.8)
-    ax.set_xlabel("k d")
-    ax.set_ylabel("contribution to σ  [(g/d)^1/2]")
-    ax.set_xlim(left=0)
-    ax.set_title("Growth rate by population at the bed level (erosion − deposition on the mode)", fontsize=9)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    p = os.path.join(out, "fig3b_contributions.png")
-    fig.savefig(p, dpi=150)
-    print("wrote", p)
+    finish(fig, ax, "contribution to σ  [(g/d)^1/2]",
+           "Growth rate by population at the bed level (erosion − deposition on the mode)",
+           os.path.join(out, "fig3b_contributions.png"))
 
 
 if __name__ == "__main__":

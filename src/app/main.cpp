@@ -55,28 +55,27 @@ std::string read_case(const std::string& case_file, std::string& origin, std::st
   return read_text_file(case_file, "case file ");
 }
 
-// Sine beds of several modes at one wind; sigma(k) from each run's followed mode, fitted by
-// sigma = a phi_b k - b q_s k^2 with phi_b and q_s the means of the runs' own measurements.
 // The wavelength that emerged in a run from a flat bed (`--flat-bed DIR`): the mode of largest mean
-// power of Z(x, t) - Z(x, 0) over the last `fraction` of its profiles (emerged_mode).
+// power of Z(x, t) - Z(x, 0) over the last tenth of its profiles (emerged_mode, emergence_window).
 struct Emerged {
   Mode mode;
   real t0 = 0, t1 = 0, length = 0;
   std::size_t profiles = 0;
 };
-Emerged emerged_wavelength(const std::string& run_dir, real fraction) {
+Emerged emerged_wavelength(const std::string& run_dir) {
   const std::string path = (std::filesystem::path(run_dir) / "run.h5").string();
   h5::File f = h5::File::open_read(path);
   const std::vector<real> t = h5::read_vector<real>(f, "/bed_elevation/time");
   if (t.size() < 2) throw std::runtime_error(fmt::format("--flat-bed: {} has {} bed profiles, at least 2 needed", path, t.size()));
   const Config c = load_config_file((std::filesystem::path(run_dir) / "config.toml").string());
-  const auto count = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(fraction * static_cast<real>(t.size() - 1))));
-  const auto first = t.size() - count;
+  const std::size_t count = emergence_window(t.size()), first = t.size() - count;
   const std::vector<std::vector<real>> z0 = h5::read_rows(f, "/bed_elevation/Z", 0, 1);
   const std::vector<std::vector<real>> rows = h5::read_rows(f, "/bed_elevation/Z", first, count);
   return {emerged_mode(z0[0], rows, c.domain.lx), t[first], t.back(), c.domain.lx, count};
 }
 
+// Sine beds of several modes at one wind; sigma(k) from each run's followed mode, fitted by
+// sigma = a phi_b k - b q_s k^2 with phi_b and q_s the means of the runs' own measurements.
 int run_dispersion(const std::string& case_file, const std::string& dir, const std::vector<int>& modes,
                    double amplitude, std::optional<double> duration, std::size_t jobs, const std::string& flat_bed,
                    const std::vector<std::uint64_t>& seeds, const char* argv0) {
@@ -136,7 +135,7 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
   std::string text_out = dispersion_toml(fit, pts, phib, qs, speeds);
   std::optional<Emerged> em;
   if (!flat_bed.empty()) {
-    em = emerged_wavelength(flat_bed, 0.1);
+    em = emerged_wavelength(flat_bed);
     // The emerged wavelength is known to the spacing of the box's modes: L/m within L/(m +- 1/2).
     const real lo = em->length / (static_cast<real>(em->mode.m) + 0.5), hi = em->length / (static_cast<real>(em->mode.m) - 0.5);
     text_out += fmt::format(
@@ -160,7 +159,7 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
              "{} (chi2 = {:.3g} for {} dof); written to {}\n",
              fit.a.mean, fit.a.error, fit.b.mean, fit.b.error, phib.mean, qs.mean, most, fit.chi2, fit.dof, path);
   if (fit.dof > 0 && fit.chi2 > 2 * static_cast<double>(fit.dof)) {
-    const double sc = std::sqrt(fit.chi2 / static_cast<double>(fit.dof));
+    const double sc = fit.error_scale;
     fmt::print("the growth rates scatter {:.3g} times more than their errors: with the errors scaled so, a = {:.3g} +- {:.2g}, "
                "b = {:.3g} +- {:.2g}, lambda* = {:.1f} +- {:.1f} d\n",
                sc, fit.a.mean, fit.a.error * sc, fit.b.mean, fit.b.error * sc, fit.lambda_max.mean, fit.lambda_max.error * sc);

@@ -93,6 +93,18 @@ std::vector<real> cross_correlation(std::span<const real> a, std::span<const rea
   return c;
 }
 
+// The m in 1 .. N/2 - 1 (neither the mean nor Nyquist) of the largest size(m) for a profile of n
+// columns, whose half spectrum has `modes` entries.
+template <class Size>
+std::size_t largest_mode(std::size_t modes, std::size_t n, Size size) {
+  const std::size_t top = n % 2 == 0 ? modes - 1 : modes;  // leave out Nyquist
+  if (top < 2) throw std::invalid_argument("bed analysis: a profile needs at least 3 columns");
+  std::size_t best = 1;
+  for (std::size_t m = 2; m < top; ++m)
+    if (size(m) > size(best)) best = m;
+  return best;
+}
+
 }  // namespace
 
 std::vector<std::complex<real>> fourier_modes(std::span<const real> z) {
@@ -110,11 +122,7 @@ Mode mode(std::span<const real> z, real length, std::size_t m) {
 
 Mode dominant_mode(std::span<const real> z, real length) {
   const std::vector<std::complex<real>> f = fourier_modes(z);
-  const std::size_t top = z.size() % 2 == 0 ? f.size() - 1 : f.size();  // leave out Nyquist
-  if (top < 2) throw std::invalid_argument("bed analysis: a profile needs at least 3 columns");
-  std::size_t best = 1;
-  for (std::size_t m = 2; m < top; ++m)
-    if (std::abs(f[m]) > std::abs(f[best])) best = m;
+  const std::size_t best = largest_mode(f.size(), z.size(), [&](std::size_t m) { return std::abs(f[m]); });
   return {best, length / static_cast<real>(best), 2 * std::abs(f[best]), centre_phase(f[best], best, z.size())};
 }
 
@@ -131,11 +139,7 @@ Mode emerged_mode(std::span<const real> z0, std::span<const std::vector<real>> r
     power.resize(last.size(), 0);
     for (std::size_t m = 0; m < last.size(); ++m) power[m] += std::norm(last[m]) / static_cast<real>(rows.size());
   }
-  const std::size_t top = n % 2 == 0 ? power.size() - 1 : power.size();  // leave out Nyquist
-  if (top < 2) throw std::invalid_argument("bed analysis: a profile needs at least 3 columns");
-  std::size_t best = 1;
-  for (std::size_t m = 2; m < top; ++m)
-    if (power[m] > power[best]) best = m;
+  const std::size_t best = largest_mode(power.size(), n, [&](std::size_t m) { return power[m]; });
   return {best, length / static_cast<real>(best), 2 * std::sqrt(power[best]), centre_phase(last[best], best, n)};
 }
 

@@ -5,6 +5,7 @@
 // profile is Z at the centres of N columns of width L/N over the periodic length L.
 #pragma once
 
+#include <algorithm>
 #include <complex>
 #include <cstddef>
 #include <span>
@@ -35,6 +36,9 @@ Mode mode(std::span<const real> z, real length, std::size_t m);
 // bed's own undulations (a poured bed has a box-scale bump of ~0.4 d) stay out of it unless they
 // grow. amplitude: 2 sqrt(mean |change^(m)|^2); phase: that of the last row's change.
 Mode emerged_mode(std::span<const real> z0, std::span<const std::vector<real>> rows, real length);
+// How many of a record's n profiles are its "last tenth" for emerged_mode: ceil((n - 1) / 10), at
+// least 1 (the run's summary and `ripples dispersion --flat-bed` take the same ones).
+inline std::size_t emergence_window(std::size_t n) { return std::max<std::size_t>(1, (n - 1 + 9) / 10); }
 
 // Wavelength from the circular autocorrelation C(s): the position of the maximum of its first
 // positive lobe after its first zero crossing, refined by a parabola through the three samples

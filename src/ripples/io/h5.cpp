@@ -422,8 +422,9 @@ std::vector<std::vector<double>> read_rows(const File& f, const std::string& nam
   f.check(H5Sget_simple_extent_dims(space, dims, nullptr), what);
   if (first + count > dims[0] || count == 0)
     f.fail(fmt::format("{} has {} rows: cannot read rows {} to {}", name, dims[0], first, first + count - 1));
+  // As read_vector: refuse rows the dataset's storage cannot hold before allocating for them.
   const hsize_t stored = H5Dget_storage_size(d);
-  if (dims[1] > stored / sizeof(double) / std::max<hsize_t>(1, count))
+  if (dims[1] > stored / sizeof(double) / count)
     f.fail(fmt::format("{} claims rows of {} values that its {} bytes cannot hold: the file is corrupt", name,
                        dims[1], stored));
   const hsize_t start[2] = {first, 0}, block[2] = {count, dims[1]};

@@ -42,45 +42,41 @@ void BedRecorder::load_state(const StateIn& s) {
 
 BedSummary BedRecorder::finish(real from) {
   BedSummary s;
-  std::vector<real> t;
-  std::vector<std::vector<real>> rows;
-  for (std::size_t i = 0; i < t_.size(); ++i)
-    if (t_[i] + 1e-9 >= from) t.push_back(t_[i]), rows.push_back(z_[i]);
-  if (t.size() < 3) return s;
+  // The samples fitted are those from `from` on: a suffix of the record (the times increase).
+  std::size_t i0 = 0;
+  while (i0 < t_.size() && t_[i0] + 1e-9 < from) ++i0;
+  if (t_.size() - i0 < 3) return s;
   const real L = cfg_.domain.lx;
   if (cfg_.bed.shape == BedShape::sine) {
     s.mode = static_cast<std::size_t>(cfg_.bed.wavenumber_mode);
   } else {
     // The pattern that emerged: the mode of largest power of Z - Z(t0) over the last tenth of all
     // the profiles (not the dominant mode of Z, which on a poured bed is its box-scale bump).
-    const std::size_t n = z_.size(), last = std::max<std::size_t>(1, (n - 1 + 9) / 10);
-    s.mode = emerged_mode(z_.front(), std::span(z_).subspan(n - last), L).m;
+    const std::size_t last = emergence_window(z_.size());
+    s.mode = emerged_mode(z_.front(), std::span(z_).subspan(z_.size() - last), L).m;
   }
-  if (s.mode == 0 || s.mode >= rows.back().size() / 2) return s;
+  if (s.mode == 0 || s.mode >= z_.back().size() / 2) return s;
   s.wavelength = L / static_cast<real>(s.mode);
+  // The followed mode at every sample; the fits take the suffix.
   std::vector<real> phase, amp;
-  for (const auto& r : rows) {
+  for (const auto& r : z_) {
     const Mode m = mode(r, L, s.mode);
     phase.push_back(m.phase);
     amp.push_back(m.amplitude);
   }
+  const std::span<const real> t = std::span(t_).subspan(i0), ph = std::span(phase).subspan(i0),
+                              a = std::span(amp).subspan(i0);
   const real k = 2 * std::numbers::pi_v<real> / s.wavelength;
-  s.speed_phase = phase_speed(t, phase, k);
-  s.speed_spacetime = spacetime_speed(t, rows, L);
+  s.speed_phase = phase_speed(t, ph, k);
+  s.speed_spacetime = spacetime_speed(t, std::span(z_).subspan(i0), L);
   bool positive = true;
-  for (real a : amp) positive = positive && a > 0;
-  if (positive) s.growth_rate = growth_rate(t, amp);
+  for (real v : a) positive = positive && v > 0;
+  if (positive) s.growth_rate = growth_rate(t, a);
   out_.write_array("/bed_analysis/summary/followed_mode", std::vector<real>{static_cast<real>(s.mode), s.wavelength});
   if (cfg_.bed.shape != BedShape::sine) {
-    // The followed mode at every sample (the running series hold each sample's dominant mode).
-    std::vector<real> all_amp, all_phase;
-    for (const auto& r : z_) {
-      const Mode m = mode(r, L, s.mode);
-      all_amp.push_back(m.amplitude);
-      all_phase.push_back(m.phase);
-    }
-    out_.write_array("/bed_analysis/summary/mode_amplitude", all_amp);
-    out_.write_array("/bed_analysis/summary/mode_phase", all_phase);
+    // A flat bed's running series hold each sample's dominant mode: the followed one's here.
+    out_.write_array("/bed_analysis/summary/mode_amplitude", amp);
+    out_.write_array("/bed_analysis/summary/mode_phase", phase);
   }
   out_.write_array("/bed_analysis/summary/speed_phase", std::vector<real>{s.speed_phase.mean, s.speed_phase.error});
   out_.write_array("/bed_analysis/summary/speed_spacetime",

@@ -58,6 +58,7 @@ DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError eros
   r.has_maximum = alpha > 0 && beta > 0;
   r.chi2 = f.chi2;
   r.dof = k.size() - 2;
+  r.error_scale = r.dof > 0 ? std::fmax(1, std::sqrt(r.chi2 / static_cast<real>(r.dof))) : 1;
   return r;
 }
 
@@ -77,12 +78,10 @@ std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoin
   pair("erosion_rate", erosion_rate);
   pair("q_s", q_s);
   t += fmt::format("chi2 = {:.6g}\ndof = {}\n", fit.chi2, fit.dof);
-  // The growth rates' errors are those of each run's own fit; a chi2 well above its dof says that
-  // the points scatter more than that (one realisation a mode: runs from different beds differ
-  // by more than one run's error). The errors scaled by sqrt(chi2 / dof) (when above 1) allow for it.
-  const real scale = fit.dof > 0 ? std::fmax(1, std::sqrt(fit.chi2 / static_cast<real>(fit.dof))) : 1;
-  t += fmt::format("# the errors above times sqrt(chi2 / dof) when that is above 1\nerror_scale = {:.6g}\n", scale);
-  auto scaled = [&](const char* n, MeanError m) { t += fmt::format("{}_scaled_error = {:.6g}\n", n, m.error * scale); };
+  t += fmt::format("# the errors above times sqrt(chi2 / dof) when that is above 1\nerror_scale = {:.6g}\n", fit.error_scale);
+  auto scaled = [&](const char* n, MeanError m) {
+    t += fmt::format("{}_scaled_error = {:.6g}\n", n, m.error * fit.error_scale);
+  };
   scaled("a", fit.a);
   scaled("b", fit.b);
   scaled("lambda_max", fit.lambda_max);

@@ -36,6 +36,10 @@ struct DispersionFit {
   bool has_maximum = false;
   real chi2 = 0;
   std::size_t dof = 0;
+  // sqrt(chi2 / dof) when above 1, else 1: each growth rate's error is its own run's fit's, and a
+  // chi2 well above its dof says the points scatter more than that (runs from different beds
+  // differ by more than one run's error); the errors times this allow for it.
+  real error_scale = 1;
 };
 
 // erosion_rate (phi_b) and q_s with their errors, which add to the errors of a and b.
