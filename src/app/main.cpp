@@ -59,6 +59,7 @@ std::string read_case(const std::string& case_file, std::string& origin, std::st
 // power of Z(x, t) - Z(x, 0) over the last tenth of its profiles (emerged_mode, emergence_window).
 struct Emerged {
   Mode mode;
+  ModeSignificance significance;  // against the roughness around it
   real t0 = 0, t1 = 0, length = 0;
   std::size_t profiles = 0;
 };
@@ -71,7 +72,8 @@ Emerged emerged_wavelength(const std::string& run_dir) {
   const std::size_t count = emergence_window(t.size()), first = t.size() - count;
   const std::vector<std::vector<real>> z0 = h5::read_rows(f, "/bed_elevation/Z", 0, 1);
   const std::vector<std::vector<real>> rows = h5::read_rows(f, "/bed_elevation/Z", first, count);
-  return {emerged_mode(z0[0], rows, c.domain.lx), t[first], t.back(), c.domain.lx, count};
+  const Mode m = emerged_mode(z0[0], rows, c.domain.lx);
+  return {m, mode_significance(change_power(z0[0], rows), m.m, z0[0].size()), t[first], t.back(), c.domain.lx, count};
 }
 
 // Sine beds of several modes at one wind; sigma(k) from each run's followed mode, fitted by
@@ -142,8 +144,12 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
         "\n# The pattern that emerged from a flat bed (--flat-bed): the mode of largest mean power of\n"
         "# Z(x, t) - Z(x, 0) over the run's last tenth; its wavelength is known to the mode spacing.\n"
         "[flat_bed]\nrun = \"{}\"\ntime = [{:.6g}, {:.6g}]\nprofiles = {}\nmode = {}\nwavelength = {:.6g}\n"
-        "wavelength_range = [{:.6g}, {:.6g}]\namplitude = {:.6g}\n",
-        flat_bed, em->t0, em->t1, em->profiles, em->mode.m, em->mode.wavelength, lo, hi, em->mode.amplitude);
+        "wavelength_range = [{:.6g}, {:.6g}]\namplitude = {:.6g}\n"
+        "# its power over the mean of the modes around it, and the probability that the largest of the\n"
+        "# box's modes stands out so far by chance (an upper bound; nan: too few modes around it)\n"
+        "power_ratio = {:.6g}\nfalse_alarm = {:.6g}\n",
+        flat_bed, em->t0, em->t1, em->profiles, em->mode.m, em->mode.wavelength, lo, hi, em->mode.amplitude,
+        em->significance.ratio, em->significance.false_alarm);
   }
   std::ofstream(path) << text_out;
   for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -165,8 +171,11 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
                sc, fit.a.mean, fit.a.error * sc, fit.b.mean, fit.b.error * sc, fit.lambda_max.mean, fit.lambda_max.error * sc);
   }
   if (em)
-    fmt::print("flat bed {}: mode {} emerged (wavelength {:.1f} d, amplitude {:.3g} d, t = {:.0f} .. {:.0f}); {}\n",
-               flat_bed, em->mode.m, em->mode.wavelength, em->mode.amplitude, em->t0, em->t1, most);
+    fmt::print("flat bed {}: mode {} emerged (wavelength {:.1f} d, amplitude {:.3g} d, t = {:.0f} .. {:.0f}; {:.3g} times "
+               "the power around it, false-alarm probability {:.2g}{}); {}\n",
+               flat_bed, em->mode.m, em->mode.wavelength, em->mode.amplitude, em->t0, em->t1, em->significance.ratio,
+               em->significance.false_alarm,
+               em->significance.false_alarm < 0.01 ? "" : ": it may be the largest of the roughness by chance", most);
   return code;
 }
 

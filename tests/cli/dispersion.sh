@@ -59,6 +59,22 @@ n = max(1, math.ceil(0.1 * (len(Z) - 1)))
 P = (np.abs(np.fft.rfft(Z[-n:] - Z[0], axis=1)) ** 2).mean(axis=0)
 assert 1 + int(np.argmax(P[1:len(P) - 1])) == m, (m, P[:8])
 assert fb["profiles"] == n and math.isclose(fb["time"][1], f["bed_elevation/time"][-1], rel_tol=1e-5), fb
+# Its significance (mode_significance, unit-tested for calibration): recomputed here from the same
+# spectrum, against [flat_bed] and the run's own /bed_analysis/summary/emergence.
+N = Z.shape[1]
+top = len(P) - 1 if N % 2 == 0 else len(P)
+band = [j for j in range(max(1, (m + 1) // 2), min(top - 1, 2 * m) + 1) if not m - 1 <= j <= m + 1]
+em = f["bed_analysis/summary/emergence"][:]
+assert em[2] == len(band) and em[3] == top - 1, (em, band, top)
+if len(band) >= 4:
+    r = P[m] / np.mean(P[band])
+    fa = 1 - (1 - (1 + r / len(band)) ** -len(band)) ** (top - 1)
+    for got in (fb["power_ratio"], em[0]):
+        assert math.isclose(got, r, rel_tol=1e-5), (got, r)
+    for got in (fb["false_alarm"], em[1]):
+        assert math.isclose(got, fa, rel_tol=1e-4, abs_tol=1e-12), (got, fa)
+else:
+    assert math.isnan(fb["false_alarm"]) and math.isnan(em[1]), (fb, em)
 # The flat run's own summary follows the same mode, with its amplitude at every sample.
 b = f["bed_analysis"]
 assert np.allclose(b["time"][:], f["bed_elevation/time"][:]), "the bed recorder samples the wind's profiles"

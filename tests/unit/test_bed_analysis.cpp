@@ -2,6 +2,7 @@
 // a sinusoid (or a sum of them) sampled at column centres, with white noise, moving and growing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -126,6 +127,121 @@ TEST(BedAnalysis, EmergedModeIsThePatternThatGrewNotTheInitialBump) {
   EXPECT_NEAR(e.amplitude, 0.3, 0.03);
   EXPECT_NEAR(e.phase, 1.1, 0.15);
   EXPECT_THROW(emerged_mode(z0, std::vector<std::vector<real>>{}, L), std::invalid_argument);
+}
+
+namespace {
+
+// Random surfaces with a red mean spectrum, as a roughening bed has: mode m has Gaussian cos and
+// sin coefficients of standard deviation s_m = (1 + (m/20)^2)^-1/2 (mean power s_m^2 / 2), and
+// evolves as AR(1) with correlation rho from one profile to the next (stationary from the first).
+struct RoughSurfaces {
+  std::size_t n, modes;
+  std::vector<std::vector<real>> c, s;  // cos, sin tables [m][j]
+  RoughSurfaces(std::size_t columns) : n(columns), modes(columns / 2), c(modes), s(modes) {
+    for (std::size_t m = 1; m < modes; ++m)
+      for (std::size_t j = 0; j < n; ++j) {
+        const real a = 2 * kPi * static_cast<real>(m) * (static_cast<real>(j) + 0.5) / static_cast<real>(n);
+        c[m].push_back(std::cos(a));
+        s[m].push_back(std::sin(a));
+      }
+  }
+  static real sd(std::size_t m) { return 1 / std::sqrt(1 + std::pow(static_cast<real>(m) / 20, 2)); }
+  std::vector<std::vector<real>> rows(std::size_t count, real rho, std::mt19937_64& rng) const {
+    std::normal_distribution<real> e(0, 1);
+    std::vector<real> a(modes), b(modes);
+    for (std::size_t m = 1; m < modes; ++m) a[m] = sd(m) * e(rng), b[m] = sd(m) * e(rng);
+    std::vector<std::vector<real>> out;
+    for (std::size_t r = 0; r < count; ++r) {
+      if (r > 0)
+        for (std::size_t m = 1; m < modes; ++m) {
+          a[m] = rho * a[m] + std::sqrt(1 - rho * rho) * sd(m) * e(rng);
+          b[m] = rho * b[m] + std::sqrt(1 - rho * rho) * sd(m) * e(rng);
+        }
+      std::vector<real> z(n, 0);
+      for (std::size_t m = 1; m < modes; ++m)
+        for (std::size_t j = 0; j < n; ++j) z[j] += a[m] * c[m][j] + b[m] * s[m][j];
+      out.push_back(std::move(z));
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+TEST(BedAnalysis, TheLargestModeOfARandomSurfaceIsNotSignificant) {
+  // No pattern, only roughness: the mode emerged_mode picks is the largest of 127 by chance. Its
+  // false-alarm probability must not fall below p more often than a fraction p of the time. One
+  // profile (exponential powers, the test's own assumption), 1000 surfaces: the fraction below
+  // 0.05 must be 0.05 within 3 binomial standard deviations (+-0.021 of ~760 draws with m >= 4) -
+  // the tail is calibrated - and the fraction below 0.5 at most 0.5 + 3 sd: in the bulk the
+  // probability is an upper bound (the mode was picked by its power, not by its ratio to its band,
+  // so its ratio is below the largest ratio; ~0.2 here). Ten correlated profiles (rho = 0.9, a
+  // spectrum averaged as over a run's last tenth): at most 0.05 + 3 sd below 0.05. The largest
+  // mode's ratio to its band is ~ln 127 = 4.8 by chance for one profile (median within 3-8), less
+  // for the averaged spectrum, which scatters less (median above 1.5: still a maximum of many).
+  const std::size_t n = 256;
+  const RoughSurfaces surf(n);
+  const std::vector<real> zero(n, 0);
+  std::mt19937_64 rng(29);
+  for (const std::size_t rows : {std::size_t{1}, std::size_t{10}}) {
+    int below5 = 0, below50 = 0;
+    std::vector<real> ratios;
+    const int draws = rows == 1 ? 1000 : 400;
+    for (int d = 0; d < draws; ++d) {
+      const auto z = surf.rows(rows, 0.9, rng);
+      const std::vector<real> p = change_power(zero, z);
+      const Mode e = emerged_mode(zero, z, 512);
+      const ModeSignificance sig = mode_significance(p, e.m, n);
+      if (std::isnan(sig.false_alarm)) continue;  // m < 4: no band
+      EXPECT_EQ(sig.trials, 127u);
+      below5 += sig.false_alarm < 0.05;
+      below50 += sig.false_alarm < 0.5;
+      ratios.push_back(sig.ratio);
+    }
+    // The spectrum is nearly flat below m = 20, so about 3 draws in 20 pick m < 4.
+    const real k = static_cast<real>(ratios.size());
+    ASSERT_GT(k, 0.6 * draws);
+    std::sort(ratios.begin(), ratios.end());
+    const real median = ratios[ratios.size() / 2];
+    EXPECT_GT(median, rows == 1 ? 3 : 1.5) << rows << " rows";
+    EXPECT_LT(median, 8) << rows << " rows";
+    const real f5 = below5 / k, f50 = below50 / k;
+    const real sd5 = std::sqrt(0.05 * 0.95 / k), sd50 = std::sqrt(0.25 / k);
+    EXPECT_LT(f5, 0.05 + 3 * sd5) << rows << " rows";
+    if (rows == 1) {
+      EXPECT_GT(f5, 0.05 - 3 * sd5);
+      EXPECT_LT(f50, 0.5 + 3 * sd50);
+    }
+  }
+}
+
+TEST(BedAnalysis, AGrowingPatternStandsOutOfTheRoughness) {
+  // The same roughness with a sinusoid of mode 30 whose power is 40 times the mean spectrum there
+  // (A^2 / 4 = 40 s_30^2 / 2): ratio ~40 over a band of ~43 modes gives a false-alarm probability
+  // of ~126 (1 + 40/43)^-43 ~ 1e-10; below 1e-6 allows for the band's and the mode's own scatter
+  // (the ratio can fall to ~28 before it fails). An exact spectrum: flat at 1 with mode 40 at 20:
+  // the band 20 .. 80 without 39 .. 41 holds 58 modes, ratio 20 exactly.
+  const std::size_t n = 256;
+  const RoughSurfaces surf(n);
+  const std::vector<real> zero(n, 0);
+  std::mt19937_64 rng(31);
+  const real A = std::sqrt(160.0) * RoughSurfaces::sd(30);
+  auto z = surf.rows(1, 0, rng);
+  for (std::size_t j = 0; j < n; ++j) z[0][j] += A * surf.c[30][j];
+  const Mode e = emerged_mode(zero, z, 512);
+  EXPECT_EQ(e.m, 30u);
+  const ModeSignificance sig = mode_significance(change_power(zero, z), e.m, n);
+  EXPECT_LT(sig.false_alarm, 1e-6);
+  EXPECT_GT(sig.ratio, 20);
+
+  std::vector<real> flat(n / 2 + 1, 1);
+  flat[40] = 20;
+  const ModeSignificance f = mode_significance(flat, 40, n);
+  EXPECT_EQ(f.band, 58u);
+  EXPECT_DOUBLE_EQ(f.ratio, 20);
+  EXPECT_TRUE(std::isnan(mode_significance(flat, 3, n).false_alarm));  // m < 4: too few neighbours
+  EXPECT_THROW(mode_significance(flat, 128, n), std::invalid_argument);  // the Nyquist mode
+  EXPECT_THROW(mode_significance(std::vector<real>(10, 1), 4, n), std::invalid_argument);
 }
 
 TEST(BedAnalysis, GrowthRateOfANoisyGrowingMode) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -126,21 +127,51 @@ Mode dominant_mode(std::span<const real> z, real length) {
   return {best, length / static_cast<real>(best), 2 * std::abs(f[best]), centre_phase(f[best], best, z.size())};
 }
 
-Mode emerged_mode(std::span<const real> z0, std::span<const std::vector<real>> rows, real length) {
+std::vector<real> change_power(std::span<const real> z0, std::span<const std::vector<real>> rows) {
   if (rows.empty()) throw std::invalid_argument("emerged_mode: no profiles");
   const std::size_t n = z0.size();
-  std::vector<real> power;
-  std::vector<std::complex<real>> last;
+  std::vector<real> power(n / 2 + 1, 0), d(n);
   for (const std::vector<real>& r : rows) {
     if (r.size() != n) throw std::invalid_argument("emerged_mode: profiles of different sizes");
-    std::vector<real> d(n);
     for (std::size_t j = 0; j < n; ++j) d[j] = r[j] - z0[j];
-    last = fourier_modes(d);
-    power.resize(last.size(), 0);
-    for (std::size_t m = 0; m < last.size(); ++m) power[m] += std::norm(last[m]) / static_cast<real>(rows.size());
+    const std::vector<std::complex<real>> f = fourier_modes(d);
+    for (std::size_t m = 0; m < f.size(); ++m) power[m] += std::norm(f[m]) / static_cast<real>(rows.size());
   }
+  return power;
+}
+
+Mode emerged_mode(std::span<const real> z0, std::span<const std::vector<real>> rows, real length) {
+  const std::vector<real> power = change_power(z0, rows);
+  const std::size_t n = z0.size();
   const std::size_t best = largest_mode(power.size(), n, [&](std::size_t m) { return power[m]; });
-  return {best, length / static_cast<real>(best), 2 * std::sqrt(power[best]), centre_phase(last[best], best, n)};
+  std::vector<real> d(n);
+  for (std::size_t j = 0; j < n; ++j) d[j] = rows.back()[j] - z0[j];
+  const std::complex<real> last = fourier_modes(d)[best];
+  return {best, length / static_cast<real>(best), 2 * std::sqrt(power[best]), centre_phase(last, best, n)};
+}
+
+ModeSignificance mode_significance(std::span<const real> power, std::size_t m, std::size_t columns) {
+  if (power.size() != columns / 2 + 1) throw std::invalid_argument("mode_significance: power must hold N/2 + 1 modes");
+  const std::size_t top = columns % 2 == 0 ? power.size() - 1 : power.size();  // as largest_mode: no Nyquist
+  if (m == 0 || m >= top) throw std::invalid_argument("mode_significance: mode number out of range");
+  ModeSignificance s;
+  s.trials = top - 1;
+  real sum = 0;
+  for (std::size_t j = std::max<std::size_t>(1, (m + 1) / 2); j <= std::min(top - 1, 2 * m); ++j) {
+    if (j + 1 >= m && j <= m + 1) continue;
+    sum += power[j];
+    ++s.band;
+  }
+  if (s.band < 4 || sum <= 0) {
+    s.ratio = s.false_alarm = std::numeric_limits<real>::quiet_NaN();
+    return s;
+  }
+  const real b = static_cast<real>(s.band);
+  s.ratio = power[m] / (sum / b);
+  // one mode: (1 + r/B)^-B; the largest of `trials`: 1 - (1 - p)^trials, in a form exact for small p
+  const real p = std::exp(-b * std::log1p(s.ratio / b));
+  s.false_alarm = -std::expm1(static_cast<real>(s.trials) * std::log1p(-p));
+  return s;
 }
 
 real autocorrelation_wavelength(std::span<const real> z, real length) {

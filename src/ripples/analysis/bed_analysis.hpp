@@ -36,6 +36,27 @@ Mode mode(std::span<const real> z, real length, std::size_t m);
 // bed's own undulations (a poured bed has a box-scale bump of ~0.4 d) stay out of it unless they
 // grow. amplitude: 2 sqrt(mean |change^(m)|^2); phase: that of the last row's change.
 Mode emerged_mode(std::span<const real> z0, std::span<const std::vector<real>> rows, real length);
+// The mean power |change^(m)|^2 of Z(x, t) - z0(x) over rows, m = 0 .. N/2 (emerged_mode's spectrum).
+std::vector<real> change_power(std::span<const real> z0, std::span<const std::vector<real>> rows);
+
+// Whether mode m of a power spectrum (of a profile of `columns` columns) stands out of the
+// roughness around it, or is just the largest of many noisy modes. A random surface's mode powers
+// are independent exponentials about a smooth mean spectrum, so the largest of the N/2 - 1 modes
+// is ~ln(N/2) times the mean by chance alone (7 in a 3400 d box of 2 d columns): a mode picked as the
+// largest always seems to grow. The test: ratio = power[m] over the mean of its band
+// (m/2 .. 2m without m - 1 .. m + 1, the modes its leakage reaches; B modes); for exponentials
+// P(ratio > r) = (1 + r/B)^-B for one mode, and the false-alarm probability is that of the largest
+// of the `trials` modes: 1 - (1 - (1 + r/B)^-B)^trials. A small false_alarm (say < 0.01) says a
+// pattern emerged. A spectrum averaged over correlated profiles scatters less than one profile's,
+// so the probability is an upper bound. ratio and false_alarm are NaN when the band has fewer than
+// 4 modes (m < 4).
+struct ModeSignificance {
+  real ratio = 0;         // power[m] / the band's mean power
+  real false_alarm = 1;   // probability that noise alone gives a largest mode this far out
+  std::size_t band = 0;   // modes in the band
+  std::size_t trials = 0; // modes the largest was picked among (1 .. N/2 - 1, as largest_mode)
+};
+ModeSignificance mode_significance(std::span<const real> power, std::size_t m, std::size_t columns);
 // How many of a record's n profiles are its "last tenth" for emerged_mode: ceil((n - 1) / 10), at
 // least 1 (the run's summary and `ripples dispersion --flat-bed` take the same ones).
 inline std::size_t emergence_window(std::size_t n) { return std::max<std::size_t>(1, (n - 1 + 9) / 10); }

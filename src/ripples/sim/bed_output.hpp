@@ -17,6 +17,7 @@
 
 #include <vector>
 
+#include "ripples/analysis/bed_analysis.hpp"
 #include "ripples/analysis/statistics.hpp"
 #include "ripples/config/config.hpp"
 #include "ripples/io/run_output.hpp"
@@ -31,6 +32,9 @@ struct BedSummary {
   std::size_t mode = 0;
   real wavelength = 0;
   MeanError speed_phase, speed_spacetime, growth_rate;
+  // A flat bed's followed mode against the roughness around it (mode_significance); trials = 0
+  // on a sine bed.
+  ModeSignificance emergence;
 };
 
 class BedRecorder {

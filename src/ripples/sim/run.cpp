@@ -360,6 +360,12 @@ class Driver {
                    "speed {:.3g} +- {:.2g} (phase) and {:.3g} +- {:.2g} (space-time) sqrt(g d)\n", b.mode, b.wavelength,
                    cfg_.output.average_start, b.growth_rate.mean, b.growth_rate.error, b.speed_phase.mean,
                    b.speed_phase.error, b.speed_spacetime.mean, b.speed_spacetime.error);
+      if (b.emergence.trials > 0)
+        fmt::print(stderr, "[bed] mode {} emerged on Z - Z(0) with {:.3g} times the power of the modes around it: "
+                   "false-alarm probability {:.2g} ({})\n", b.mode, b.emergence.ratio, b.emergence.false_alarm,
+                   std::isnan(b.emergence.false_alarm) ? "too few modes around it to tell"
+                   : b.emergence.false_alarm < 0.01 ? "a pattern has emerged"
+                                                    : "not beyond the largest of the roughness's modes by chance");
     }
     save_bed((fs::path(dir_) / "final_bed.h5").string(), sim_->grains(),
              {cfg_.domain.lx, cfg_.domain.height, floor_name(cfg_.domain.floor)}, sim_->springs());
