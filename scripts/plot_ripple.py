@@ -2,7 +2,7 @@
 """Ripple figures of the paper (Duran, Claudin & Andreotti 2014, Figs. 3b and 4) from one ripples
 run on a rippled bed (docs/ripples.md). Run with Debian's python3 (numpy, matplotlib, h5py).
 
-  plot_ripple.py DIR [-o FIGDIR]
+  plot_ripple.py DIR [DIR ...] [-o FIGDIR]
 
 DIR/run.h5 must hold /diagnostics/summary/{split, split_levels, ripple_frame} (a run with the
 wind, the diagnostics and at least 3 blocks from output.average_start). Writes into FIGDIR
@@ -15,10 +15,16 @@ wind, the diagnostics and at least 3 blocks from output.average_start). Writes i
   fig3b_growth_split.png     (a) the growth rate split at the bed level, with errors, beside the
                              rate of the bed below the level and the growth rate of the profile;
                              (b) the split at every hop level
-and prints the numbers it draws.
+and prints the numbers it draws. Given several DIRs (the same mode at several winds, as in the paper),
+each gets its own two figures in DIR/figures, and FIGDIR (default the first DIR's figures) also gets
+  fig4_winds.png             the paper's Fig. 4: (a) the landing rates of reptation and saltation at
+                             the bed level over their means, one marker per wind; (b) the normalised
+                             bed profiles Z/A with their sinusoidal fits (the first harmonic)
 """
 import argparse
+import math
 import os
+import tomllib
 
 import h5py
 import matplotlib
@@ -43,6 +49,12 @@ def load(path):
     r["bed_speed"] = g["speed_phase"][()] if "speed_phase" in g else np.array([np.nan, np.nan])
     r["lx"] = float(f["diagnostics/x"][-1] + f["diagnostics/x"][0])
     f.close()
+    with open(os.path.join(path, "config.toml"), "rb") as c:
+        w = tomllib.load(c)["wind"]
+    ratio = w.get("u_star_over_threshold", 0)
+    r["label"] = (f"u*/u_th = {ratio:g}" if ratio > 0 else
+                  f"u*/u_th = {w['u_star'] / w['u_threshold']:.2f}" if w.get("u_threshold", 0) > 0 else
+                  f"u* = {w['u_star']:g}")
     return r
 
 
@@ -58,6 +70,14 @@ def fold(xi, v, e, wavelength):
         return xi / wavelength, v, e
     n = len(xi) // m
     return xi[:n] / wavelength, v[: n * m].reshape(m, n).mean(0), np.sqrt((e[: n * m].reshape(m, n) ** 2).mean(0) / m)
+
+
+def save(fig, out, name):
+    fig.tight_layout()
+    path = os.path.join(out, name)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
 
 
 def fig4(r, out):
@@ -99,11 +119,7 @@ def fig4(r, out):
         ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper right")
     fig.suptitle(f"Fig. 4: flux along the ripple, level z = {sp['mode'][2]:.2f} d, lambda = {wavelength:.0f} d, "
                  f"{sp['mode'][3]:.0f} blocks, A = {amp:.2f} d", fontsize=10)
-    fig.tight_layout()
-    path = os.path.join(out, "fig4_flux_modulation.png")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, out, "fig4_flux_modulation.png")
 
 
 def fig3b(r, out):
@@ -138,25 +154,65 @@ def fig3b(r, out):
     ax.set_ylabel(r"$\sigma$ [$\sqrt{g/d}$]")
     ax.set_title("(b) the split at every level (dotted: the bed level)", fontsize=10)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = os.path.join(out, "fig3b_growth_split.png")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, out, "fig3b_growth_split.png")
+
+
+def fig4_winds(rs, out):
+    """The paper's Fig. 4 over several runs: landing rates over their means, and Z/A with its fit."""
+    markers = ["s", "o", "^", "D", "v"]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for n, r in enumerate(rs):
+        fr, sp = r["frame"], r["split"]
+        wavelength = sp["mode"][1]
+        mk = markers[n % len(markers)]
+        for key, name, colour in (("deposition_reptation", "reptation", GREEN), ("deposition_saltation", "saltation", ORANGE)):
+            x, v, e = fold(fr["xi"], fr[key], fr[key + "_error"], wavelength)
+            if np.mean(v) == 0:
+                continue
+            v, e = normalised(v, e)
+            axes[0].errorbar(x, v, yerr=e, color=colour, marker=mk, ms=4, mfc="none", ls="-", lw=0.8, capsize=2,
+                             label=f"{name}, {r['label']}")
+            print(f"  {r['label']} {key}: modulation {np.min(v):.2f} .. {np.max(v):.2f}")
+        x, bed, _ = fold(fr["xi"], fr["bed"], fr["bed_error"], wavelength)
+        # the first harmonic of the folded profile: Z = A cos(2 pi x + phase)
+        c1, s1 = 2 * np.mean(bed * np.cos(2 * np.pi * x)), 2 * np.mean(bed * np.sin(2 * np.pi * x))
+        amp = math.hypot(c1, s1)
+        axes[1].plot(x, bed / amp, marker=mk, ms=4, mfc="none", ls="none", color=GREY, label=f"{r['label']}, A = {amp:.2f} d")
+        xs = np.linspace(x[0], x[-1], 200)
+        axes[1].plot(xs, (c1 * np.cos(2 * np.pi * xs) + s1 * np.sin(2 * np.pi * xs)) / amp, color="k", lw=0.8)
+        print(f"  {r['label']}: lambda = {wavelength:.0f} d, first-harmonic amplitude {amp:.3f} d, "
+              f"rms off the sinusoid {np.sqrt(np.mean((bed - c1 * np.cos(2 * np.pi * x) - s1 * np.sin(2 * np.pi * x)) ** 2)) / amp:.2f} A")
+    axes[0].axhline(1, color="k", lw=0.6, label="uniform rain")
+    axes[0].set_title("(a) landing rate through the bed level, over its mean", fontsize=10)
+    axes[0].set_ylabel("over its mean along x")
+    axes[1].set_title("(b) normalised bed profile Z/A (lines: sinusoidal fits)", fontsize=10)
+    axes[1].set_ylabel("Z / A")
+    for ax in axes:
+        ax.set_xlabel(r"$\xi/\lambda$ (crest at 0, wind to the right)")
+        ax.legend(fontsize=7)
+    return save(fig, out, "fig4_winds.png")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("dir")
+    ap.add_argument("dirs", nargs="+")
     ap.add_argument("-o", "--out")
     a = ap.parse_args()
-    out = a.out or os.path.join(a.dir, "figures")
-    os.makedirs(out, exist_ok=True)
-    r = load(a.dir)
-    print("Fig. 4 (bed level, frame of the mode):")
-    print(" ", fig4(r, out))
-    print("Fig. 3b (growth-rate split):")
-    print(" ", fig3b(r, out))
+    rs = []
+    for d in a.dirs:
+        out = os.path.join(d, "figures") if (a.out is None or len(a.dirs) > 1) else a.out
+        os.makedirs(out, exist_ok=True)
+        r = load(d)
+        rs.append(r)
+        print(f"{d}: Fig. 4 (bed level, frame of the mode):")
+        print(" ", fig4(r, out))
+        print("Fig. 3b (growth-rate split):")
+        print(" ", fig3b(r, out))
+    if len(rs) > 1:
+        out = a.out or os.path.join(a.dirs[0], "figures")
+        os.makedirs(out, exist_ok=True)
+        print("Fig. 4 at every wind:")
+        print(" ", fig4_winds(rs, out))
 
 
 if __name__ == "__main__":

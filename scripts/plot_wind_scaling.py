@@ -1,0 +1,220 @@
+#!/usr/bin/python3
+"""The ripples' scaling with the wind (Duran, Claudin & Andreotti 2014, Figs. 2 and S7) from one
+`ripples dispersion` folder per wind (docs/ripples.md). Run with Debian's python3.
+
+  plot_wind_scaling.py DIR [DIR ...] [-o FIGDIR]
+
+For each DIR (dispersion.toml and its runs) it takes:
+  lambda*  the most unstable wavelength of the fit sigma = a phi_b k - b q_s k^2 (lambda_max, with
+           the error scaled by sqrt(chi2/dof): dispersion.toml's lambda_max_scaled_error), when the
+           fit has a maximum; and the measured mode of largest sigma (the discrete maximum, with half
+           the distance in wavelength to its neighbours as its range)
+  c        the phase speed of the measured mode of largest sigma (dispersion.toml's speed)
+  q_s/phi_b  the transport length, from q_s and erosion_rate with their errors
+Writes into FIGDIR (default the first DIR):
+  fig2_wind_scaling.png  (a) lambda against u*/u_th with q_s/phi_b on a second axis, (b) c and phi_b
+  figS7_c_lambda.png     c lambda against q_s
+and prints a table and the weighted linear fits (slope, intercept, the wind where the line crosses
+zero, chi2) of lambda, c and q_s/phi_b against u*/u_th, and of c lambda = kappa q_s through 0.
+A fit of n points has n - 2 degrees of freedom (n - 1 through 0): with three winds, one.
+"""
+import argparse
+import glob
+import math
+import os
+import tomllib
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+BLUE, ORANGE, GREY = "#1f77b4", "#ff7f0e", "0.45"
+
+
+def wind_ratio(path):
+    """u*/u_th of the folder's runs (all runs of a dispersion folder share the wind)."""
+    for cfg in sorted(glob.glob(os.path.join(path, "*_wavenumber_mode=*", "config.toml"))):
+        with open(cfg, "rb") as f:
+            w = tomllib.load(f)["wind"]
+        if w.get("u_star_over_threshold", 0) > 0:
+            return w["u_star_over_threshold"]
+        if w.get("u_threshold", 0) > 0:
+            return w["u_star"] / w["u_threshold"]
+    raise SystemExit(f"{path}: no run with a config.toml that gives u_* and u_th")
+
+
+def load(path):
+    with open(os.path.join(path, "dispersion.toml"), "rb") as f:
+        d = tomllib.load(f)
+    pts = d.get("point", [])
+    if len(pts) < 3:
+        raise SystemExit(f"{path}/dispersion.toml: {len(pts)} points, at least 3 needed")
+    k = np.array([p["k"] for p in pts])
+    sig = np.array([p["sigma"][0] for p in pts])
+    i = int(np.argmax(sig))
+    order = np.sort(k)
+    j = int(np.searchsorted(order, k[i]))
+    # the discrete maximum's range: half-way (in k) to the neighbouring measured modes
+    k_lo = 0.5 * (order[j - 1] + order[j]) if j > 0 else order[j] / 2
+    k_hi = 0.5 * (order[j] + order[j + 1]) if j + 1 < len(order) else order[j] * 1.5
+    q, qe = d["q_s"]
+    phi, phie = d["erosion_rate"]
+    r = {"dir": path, "ratio": wind_ratio(path), "q_s": q, "q_s_err": qe, "phi_b": phi, "phi_b_err": phie,
+         "L": q / phi, "L_err": q / phi * math.hypot(qe / q, phie / phi),
+         "lam_mode": 2 * math.pi / k[i], "lam_mode_lo": 2 * math.pi / k_hi, "lam_mode_hi": 2 * math.pi / k_lo,
+         "sigma_max": sig[i], "sigma_max_err": pts[i]["sigma"][1], "has_maximum": d["has_maximum"],
+         "lam_fit": d["lambda_max"][0] if d["has_maximum"] else math.nan,
+         "lam_fit_err": d["lambda_max_scaled_error"] if d["has_maximum"] else math.nan}
+    if "speed" in pts[i]:
+        r["c"], r["c_err"] = pts[i]["speed"]
+    else:
+        r["c"], r["c_err"] = math.nan, math.nan
+    return r
+
+
+def line_fit(x, y, e, through_zero=False):
+    """Weighted least squares y = p0 + p1 x (p0 = 0 through_zero): (p0, p1, cov, chi2, dof)."""
+    x, y, e = (np.asarray(v, float) for v in (x, y, e))
+    ok = np.isfinite(x) & np.isfinite(y) & np.isfinite(e) & (e > 0)
+    x, y, w = x[ok], y[ok], 1 / e[ok] ** 2
+    if through_zero:
+        if len(x) < 1:
+            return None
+        p1 = np.sum(w * x * y) / np.sum(w * x * x)
+        cov = np.array([[0, 0], [0, 1 / np.sum(w * x * x)]])
+        chi2 = float(np.sum(w * (y - p1 * x) ** 2))
+        return 0.0, p1, cov, chi2, len(x) - 1
+    if len(x) < 2:
+        return None
+    A = np.vstack([np.ones_like(x), x]).T
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    p0, p1 = cov @ (A.T @ (w * y))
+    chi2 = float(np.sum(w * (y - p0 - p1 * x) ** 2))
+    return p0, p1, cov, chi2, len(x) - 2
+
+
+def report(name, fit, xname):
+    if fit is None:
+        print(f"  {name}: too few points")
+        return
+    p0, p1, cov, chi2, dof = fit
+    e0, e1 = math.sqrt(cov[0, 0]), math.sqrt(cov[1, 1])
+    if cov[0, 0] == 0:
+        print(f"  {name} = kappa {xname}: kappa = {p1:.4g} +- {e1:.2g}, chi2 = {chi2:.3g} for {dof} dof")
+        return
+    # the wind where the line crosses zero, -p0/p1, with its error from the covariance
+    x0 = -p0 / p1
+    g = np.array([-1 / p1, p0 / p1**2])
+    ex0 = math.sqrt(max(g @ cov @ g, 0))
+    print(f"  {name} = p0 + p1 {xname}: p1 = {p1:.4g} +- {e1:.2g}, p0 = {p0:.4g} +- {e0:.2g}, "
+          f"zero at {xname} = {x0:.3g} +- {ex0:.2g}, chi2 = {chi2:.3g} for {dof} dof")
+
+
+def draw_line(ax, fit, x, **kw):
+    if fit is None:
+        return
+    xs = np.linspace(min(min(x), 1.0), max(x) * 1.05, 50)
+    ax.plot(xs, fit[0] + fit[1] * xs, **kw)
+
+
+def second_axis(ax, x, rs, key, fit, ylabel, title):
+    """The paper's yellow triangles: r[key] with its error and its line on a right-hand axis."""
+    tw = ax.twinx()
+    tw.errorbar(x, [r[key] for r in rs], yerr=[r[key + "_err"] for r in rs], fmt="^", color=ORANGE, capsize=3)
+    draw_line(tw, fit, x, color=ORANGE, ls="--", lw=0.8)
+    tw.set_ylabel(ylabel, color=ORANGE)
+    tw.set_ylim(bottom=0)
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title(title, fontsize=9)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dirs", nargs="+")
+    ap.add_argument("-o", "--out")
+    a = ap.parse_args()
+    rs = sorted((load(p) for p in a.dirs), key=lambda r: r["ratio"])
+    out = a.out or os.path.join(a.dirs[0], "figures")
+    os.makedirs(out, exist_ok=True)
+
+    print("u*/u_th | q_s | phi_b | q_s/phi_b [d] | lambda* fit [d] | lambda of max sigma [d] | sigma max | c [sqrt(g d)]")
+    for r in rs:
+        fit = (f"{r['lam_fit']:.0f} +- {r['lam_fit_err']:.0f}" if r["has_maximum"] else "no maximum")
+        print(f"{r['ratio']:g} | {r['q_s']:.4g} +- {r['q_s_err']:.2g} | {r['phi_b']:.4g} +- {r['phi_b_err']:.2g} | "
+              f"{r['L']:.1f} +- {r['L_err']:.1f} | {fit} | {r['lam_mode']:.0f} ({r['lam_mode_lo']:.0f}-"
+              f"{r['lam_mode_hi']:.0f}) | {r['sigma_max']:.3g} +- {r['sigma_max_err']:.2g} | "
+              f"{r['c']:.3g} +- {r['c_err']:.2g}")
+    x = [r["ratio"] for r in rs]
+    lam_fit_pts = [(r["ratio"], r["lam_fit"], r["lam_fit_err"]) for r in rs if r["has_maximum"]]
+    # the discrete maximum's error: the standard deviation of a uniform distribution over its range
+    lam_mode_err = [(r["lam_mode_hi"] - r["lam_mode_lo"]) / math.sqrt(12) for r in rs]
+    fits = {
+        "lambda* (fit)": line_fit(*zip(*lam_fit_pts)) if lam_fit_pts else None,
+        "lambda (mode of max sigma)": line_fit(x, [r["lam_mode"] for r in rs], lam_mode_err),
+        "q_s/phi_b": line_fit(x, [r["L"] for r in rs], [r["L_err"] for r in rs]),
+        "c": line_fit(x, [r["c"] for r in rs], [r["c_err"] for r in rs]),
+        "phi_b": line_fit(x, [r["phi_b"] for r in rs], [r["phi_b_err"] for r in rs]),
+    }
+    print("linear fits against u*/u_th (weighted):")
+    for n, f in fits.items():
+        report(n, f, "u*/u_th")
+    cl = [r["c"] * r["lam_mode"] for r in rs]
+    cl_err = [abs(r["c"] * r["lam_mode"]) * math.hypot(r["c_err"] / r["c"] if r["c"] else math.inf,
+                                                       e / r["lam_mode"]) for r, e in zip(rs, lam_mode_err)]
+    s7 = line_fit([r["q_s"] for r in rs], cl, cl_err, through_zero=True)
+    print("Fig. S7:")
+    report("c lambda", s7, "q_s")
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10.5, 4))
+    ax1.errorbar(x, [r["lam_mode"] for r in rs], yerr=[[r["lam_mode"] - r["lam_mode_lo"] for r in rs],
+                 [r["lam_mode_hi"] - r["lam_mode"] for r in rs]], fmt="o", color=BLUE, capsize=3,
+                 label="mode of largest sigma (range: to its neighbours)")
+    if lam_fit_pts:
+        xf, yf, ef = zip(*lam_fit_pts)
+        ax1.errorbar(np.array(xf) + 0.05, yf, yerr=ef, fmt="s", mfc="none", color=BLUE, capsize=3,
+                     label="lambda* of the fit (scaled errors)")
+    draw_line(ax1, fits["lambda (mode of max sigma)"], x, color=BLUE, ls="--", lw=0.8)
+    ax1.set_xlabel("u* / u_th")
+    ax1.set_ylabel("lambda [d]", color=BLUE)
+    ax1.set_xlim(left=0)
+    ax1.set_ylim(bottom=0)
+    second_axis(ax1, x, rs, "L", fits["q_s/phi_b"], "q_s / phi_b [d]", "(a) wavelength and transport length")
+
+    ax2.errorbar(x, [r["c"] for r in rs], yerr=[r["c_err"] for r in rs], fmt="o", color=BLUE, capsize=3,
+                 label="c of the mode of largest sigma")
+    draw_line(ax2, fits["c"], x, color=BLUE, ls="--", lw=0.8)
+    ax2.set_xlabel("u* / u_th")
+    ax2.set_ylabel("c [sqrt(g d)]", color=BLUE)
+    ax2.set_xlim(left=0)
+    ax2.axhline(0, color=GREY, lw=0.6)
+    second_axis(ax2, x, rs, "phi_b", fits["phi_b"], "phi_b [sqrt(g d)]", "(b) speed and erosion/deposition rate")
+    fig.tight_layout(w_pad=3)
+    p = os.path.join(out, "fig2_wind_scaling.png")
+    fig.savefig(p, dpi=150)
+    plt.close(fig)
+    print("wrote", p)
+
+    fig, ax = plt.subplots(figsize=(4.5, 3.8))
+    ax.errorbar([r["q_s"] for r in rs], cl, yerr=cl_err, fmt="o", color=BLUE, capsize=3)
+    for r, y in zip(rs, cl):
+        ax.annotate(f"{r['ratio']:g} u_th", (r["q_s"], y), textcoords="offset points", xytext=(5, 5), fontsize=7)
+    if s7 is not None:
+        qs = np.linspace(0, max(r["q_s"] for r in rs) * 1.1, 20)
+        ax.plot(qs, s7[1] * qs, color=GREY, ls="--", lw=0.8, label=f"c lambda = {s7[1]:.2g} q_s")
+        ax.legend(fontsize=7)
+    ax.set_xlabel("q_s [d sqrt(g d)]")
+    ax.set_ylabel("c lambda [d sqrt(g d)]")
+    ax.set_xlim(left=0)
+    ax.axhline(0, color=GREY, lw=0.6)
+    ax.set_title("Fig. S7: c lambda against q_s", fontsize=9)
+    fig.tight_layout()
+    p = os.path.join(out, "figS7_c_lambda.png")
+    fig.savefig(p, dpi=150)
+    plt.close(fig)
+    print("wrote", p)
+
+
+if __name__ == "__main__":
+    main()
