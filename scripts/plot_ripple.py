@@ -2,7 +2,7 @@
 """Ripple figures of the paper (Duran, Claudin & Andreotti 2014, Figs. 3b and 4) from one ripples
 run on a rippled bed (docs/ripples.md). Run with Debian's python3 (numpy, matplotlib, h5py).
 
-  plot_ripple.py DIR [DIR ...] [-o FIGDIR]
+  plot_ripple.py DIR [DIR ...] [-o FIGDIR] [--rebin K]
 
 DIR/run.h5 must hold /diagnostics/summary/{split, split_levels, ripple_frame} (a run with the
 wind, the diagnostics and at least 3 blocks from output.average_start). Writes into FIGDIR
@@ -63,13 +63,22 @@ def normalised(v, e):
     return (v / m, e / abs(m)) if m != 0 else (v * np.nan, e * np.nan)
 
 
+REBIN = 1  # adjacent bins merged after the fold (--rebin)
+
+
 def fold(xi, v, e, wavelength):
-    """Folds a profile over L = m wavelengths onto one wavelength (mean of the m copies)."""
+    """Folds a profile over L = m wavelengths onto one wavelength (mean of the m copies), then
+    merges REBIN adjacent bins (means; the errors as of independent bins)."""
     m = int(round((xi[-1] + xi[0]) / wavelength))
-    if m <= 1:
-        return xi / wavelength, v, e
-    n = len(xi) // m
-    return xi[:n] / wavelength, v[: n * m].reshape(m, n).mean(0), np.sqrt((e[: n * m].reshape(m, n) ** 2).mean(0) / m)
+    if m > 1:
+        n = len(xi) // m
+        xi, v, e = xi[:n], v[: n * m].reshape(m, n).mean(0), np.sqrt((e[: n * m].reshape(m, n) ** 2).mean(0) / m)
+    k = REBIN
+    if k > 1:
+        n = len(xi) // k
+        xi, v, e = (xi[: n * k].reshape(n, k).mean(1), v[: n * k].reshape(n, k).mean(1),
+                    np.sqrt((e[: n * k].reshape(n, k) ** 2).sum(1)) / k)
+    return xi / wavelength, v, e
 
 
 def save(fig, out, name):
@@ -197,7 +206,12 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dirs", nargs="+")
     ap.add_argument("-o", "--out")
+    ap.add_argument("--rebin", type=int, default=1, help="merge this many adjacent x bins after folding")
     a = ap.parse_args()
+    if a.rebin < 1:
+        raise SystemExit(f"--rebin {a.rebin}: must be at least 1")
+    global REBIN
+    REBIN = a.rebin
     rs = []
     for d in a.dirs:
         out = os.path.join(d, "figures") if (a.out is None or len(a.dirs) > 1) else a.out
