@@ -50,6 +50,7 @@ def load(path):
                      "u_th": w["u_threshold"], "ratio": w.get("u_star_over_threshold", 0.0)})
     if not runs:
         raise SystemExit(f"{path}: no finished runs")
+    runs.sort(key=lambda r: r["k"])  # the folders are numbered in --modes order, the lines go by k
     d["runs"] = runs
     u, uth, ratio = runs[0]["u_star"], runs[0]["u_th"], runs[0]["ratio"]
     if ratio > 0:  # the forcing given as u_*/u_th (wind.u_star is then 0 in the configuration)
