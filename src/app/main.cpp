@@ -72,8 +72,8 @@ Emerged emerged_wavelength(const std::string& run_dir) {
   const std::size_t count = emergence_window(t.size()), first = t.size() - count;
   const std::vector<std::vector<real>> z0 = h5::read_rows(f, "/bed_elevation/Z", 0, 1);
   const std::vector<std::vector<real>> rows = h5::read_rows(f, "/bed_elevation/Z", first, count);
-  const Mode m = emerged_mode(z0[0], rows, c.domain.lx);
-  return {m, mode_significance(change_power(z0[0], rows), m.m, z0[0].size()), t[first], t.back(), c.domain.lx, count};
+  const Emergence e = emergence(z0[0], rows, c.domain.lx);
+  return {e.mode, e.significance, t[first], t.back(), c.domain.lx, count};
 }
 
 // Sine beds of several modes at one wind; sigma(k) from each run's followed mode, fitted by

@@ -94,11 +94,15 @@ std::vector<real> cross_correlation(std::span<const real> a, std::span<const rea
   return c;
 }
 
+// One past the last mode the searches consider for a profile of n columns whose half spectrum has
+// `modes` entries: Nyquist (m = n/2 of an even n) is left out.
+std::size_t mode_end(std::size_t modes, std::size_t n) { return n % 2 == 0 ? modes - 1 : modes; }
+
 // The m in 1 .. N/2 - 1 (neither the mean nor Nyquist) of the largest size(m) for a profile of n
 // columns, whose half spectrum has `modes` entries.
 template <class Size>
 std::size_t largest_mode(std::size_t modes, std::size_t n, Size size) {
-  const std::size_t top = n % 2 == 0 ? modes - 1 : modes;  // leave out Nyquist
+  const std::size_t top = mode_end(modes, n);
   if (top < 2) throw std::invalid_argument("bed analysis: a profile needs at least 3 columns");
   std::size_t best = 1;
   for (std::size_t m = 2; m < top; ++m)
@@ -140,8 +144,12 @@ std::vector<real> change_power(std::span<const real> z0, std::span<const std::ve
   return power;
 }
 
-Mode emerged_mode(std::span<const real> z0, std::span<const std::vector<real>> rows, real length) {
-  const std::vector<real> power = change_power(z0, rows);
+namespace {
+
+// The emerged mode of a change spectrum `power` (change_power of z0 and rows), its phase that of
+// the last row's change.
+Mode emerged_of(std::span<const real> power, std::span<const real> z0, std::span<const std::vector<real>> rows,
+                real length) {
   const std::size_t n = z0.size();
   const std::size_t best = largest_mode(power.size(), n, [&](std::size_t m) { return power[m]; });
   std::vector<real> d(n);
@@ -150,9 +158,21 @@ Mode emerged_mode(std::span<const real> z0, std::span<const std::vector<real>> r
   return {best, length / static_cast<real>(best), 2 * std::sqrt(power[best]), centre_phase(last, best, n)};
 }
 
+}  // namespace
+
+Mode emerged_mode(std::span<const real> z0, std::span<const std::vector<real>> rows, real length) {
+  return emerged_of(change_power(z0, rows), z0, rows, length);
+}
+
+Emergence emergence(std::span<const real> z0, std::span<const std::vector<real>> rows, real length) {
+  const std::vector<real> power = change_power(z0, rows);
+  const Mode m = emerged_of(power, z0, rows, length);
+  return {m, mode_significance(power, m.m, z0.size())};
+}
+
 ModeSignificance mode_significance(std::span<const real> power, std::size_t m, std::size_t columns) {
   if (power.size() != columns / 2 + 1) throw std::invalid_argument("mode_significance: power must hold N/2 + 1 modes");
-  const std::size_t top = columns % 2 == 0 ? power.size() - 1 : power.size();  // as largest_mode: no Nyquist
+  const std::size_t top = mode_end(power.size(), columns);  // as largest_mode
   if (m == 0 || m >= top) throw std::invalid_argument("mode_significance: mode number out of range");
   ModeSignificance s;
   s.trials = top - 1;

@@ -57,6 +57,13 @@ struct ModeSignificance {
   std::size_t trials = 0; // modes the largest was picked among (1 .. N/2 - 1, as largest_mode)
 };
 ModeSignificance mode_significance(std::span<const real> power, std::size_t m, std::size_t columns);
+
+// emerged_mode and the mode_significance of it, from one change spectrum.
+struct Emergence {
+  Mode mode;
+  ModeSignificance significance;
+};
+Emergence emergence(std::span<const real> z0, std::span<const std::vector<real>> rows, real length);
 // How many of a record's n profiles are its "last tenth" for emerged_mode: ceil((n - 1) / 10), at
 // least 1 (the run's summary and `ripples dispersion --flat-bed` take the same ones).
 inline std::size_t emergence_window(std::size_t n) { return std::max<std::size_t>(1, (n - 1 + 9) / 10); }

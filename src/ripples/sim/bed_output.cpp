@@ -53,15 +53,13 @@ BedSummary BedRecorder::finish(real from) {
     // The pattern that emerged: the mode of largest power of Z - Z(t0) over the last tenth of all
     // the profiles (not the dominant mode of Z, which on a poured bed is its box-scale bump).
     const std::size_t last = emergence_window(z_.size());
-    const std::span<const std::vector<real>> tail = std::span(z_).subspan(z_.size() - last);
-    s.mode = emerged_mode(z_.front(), tail, L).m;
-    // Whether it stands out of the roughness or is only the largest of many noisy modes.
-    if (s.mode > 0 && s.mode < z_.back().size() / 2) {
-      s.emergence = mode_significance(change_power(z_.front(), tail), s.mode, z_.back().size());
-      out_.write_array("/bed_analysis/summary/emergence",
-                       std::vector<real>{s.emergence.ratio, s.emergence.false_alarm, static_cast<real>(s.emergence.band),
-                                         static_cast<real>(s.emergence.trials)});
-    }
+    // With whether it stands out of the roughness or is only the largest of many noisy modes.
+    const Emergence e = emergence(z_.front(), std::span(z_).subspan(z_.size() - last), L);
+    s.mode = e.mode.m;
+    s.emergence = e.significance;
+    out_.write_array("/bed_analysis/summary/emergence",
+                     std::vector<real>{s.emergence.ratio, s.emergence.false_alarm, static_cast<real>(s.emergence.band),
+                                       static_cast<real>(s.emergence.trials)});
   }
   if (s.mode == 0 || s.mode >= z_.back().size() / 2) return s;
   s.wavelength = L / static_cast<real>(s.mode);
