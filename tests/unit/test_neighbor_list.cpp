@@ -256,3 +256,35 @@ TEST(NeighborList, CostsNothingPerEmptyCell) {
   // O(N) memory: a few tens of bytes per grain, not per cell.
   EXPECT_LT(a.memory_bytes(), 200 * low.size());
 }
+
+TEST(NeighborList, SparseLongBoxMatchesBruteForceAndCostsNothingPerEmptyColumn) {
+  // A few grains in a box 10^6 d long (the single-grain drag test's box): a column per cell
+  // would be 4 10^5 columns to clear and scan at every build. The grid holds no more columns
+  // than grains, so memory is O(N), and the list is still the brute-force one: clusters of
+  // touching grains here and there, one pair straddling the periodic boundary, and grains in
+  // neighbouring columns of the wider grid.
+  const real lx = 1e6, skin = 0.2;
+  Grains g;
+  for (int c = 0; c < 8; ++c) {
+    const real x0 = 1e5 * c + 17.3 * c;
+    for (int k = 0; k < 5; ++k) g.add(1.0, x0 + 0.9 * k, 1 + 0.3 * (k % 2));
+  }
+  g.add(1.0, 0.2, 3);
+  g.add(1.0, lx - 0.2, 3.1);
+  NeighborList nl;
+  nl.configure(lx, skin, 0.6);
+  std::vector<real> history;
+  nl.build(g, history);
+  const PairSet expected = brute_force(g, lx, skin);
+  ASSERT_GT(expected.size(), 30u);  // the clusters' pairs, so the comparison is not of two empty sets
+  EXPECT_EQ(listed(nl), expected);
+  EXPECT_TRUE(listed(nl).count({static_cast<std::uint32_t>(g.size() - 2), static_cast<std::uint32_t>(g.size() - 1)}))
+      << "pair across the periodic boundary missing";
+  // A few hundred bytes per grain at most, where one column per cell would take ~8 bytes per column
+  // for each of two tables: ~6 MB here.
+  EXPECT_LT(nl.memory_bytes(), 1000 * g.size());
+  // Moved and rebuilt (the columns are refitted at each build): still the brute-force list.
+  for (std::size_t i = 0; i < g.size(); ++i) g.x[i] = std::fmod(g.x[i] + 3e4 + 0.01 * i, lx);
+  nl.build(g, history);
+  EXPECT_EQ(listed(nl), brute_force(g, lx, skin));
+}

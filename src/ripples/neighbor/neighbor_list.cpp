@@ -16,13 +16,27 @@ void NeighborList::configure(real lx, real skin, real max_radius, real skin_max,
   skin_time_ = skin_time;
   max_radius_ = max_radius;
   cell_ = 2 * max_radius + skin_max_;
-  ncx_ = static_cast<std::int64_t>(std::floor(lx / cell_));
-  if (ncx_ < 3)
+  ncx_full_ = static_cast<std::int64_t>(std::floor(lx / cell_));
+  if (ncx_full_ < 3)
     throw std::invalid_argument("neighbour grid: the box length must hold at least 3 cells");
-  cell_x_ = lx / static_cast<real>(ncx_);
-  inv_cell_x_ = 1 / cell_x_;
+  set_columns(ncx_full_);
   inv_cell_ = 1 / cell_;
   x0_.clear();
+}
+
+void NeighborList::set_columns(std::int64_t ncx) {
+  ncx_ = ncx;
+  cell_x_ = lx_ / static_cast<real>(ncx_);
+  inv_cell_x_ = 1 / cell_x_;
+}
+
+void NeighborList::fit_columns(std::size_t n) {
+  // No more columns than grains (and at least 3, so that the three searched are distinct): a
+  // build costs O(n + columns), so a sparse box (a few grains in a long one) stays O(n). Columns
+  // wider than a cell are still a valid grid; a bed (tens of grains per column) keeps one cell each.
+  const auto want = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::min<std::size_t>(n, 1u << 30)), 3,
+                                              ncx_full_);
+  if (want != ncx_) set_columns(want);
 }
 
 std::int64_t NeighborList::cell_column(real x) const {
@@ -34,6 +48,7 @@ std::int64_t NeighborList::cell_row(real z) const { return static_cast<std::int6
 
 void NeighborList::spatial_order(const Grains& g, std::vector<std::uint32_t>& order) {
   const std::size_t n = g.size();
+  fit_columns(n);
   sort_key_.resize(n);
   order.resize(n);
   constexpr std::int64_t kRowOffset = std::int64_t{1} << 31;  // rows below the floor sort first
@@ -107,6 +122,7 @@ void NeighborList::build(const Grains& g, std::vector<real>& history, std::span<
     const real half = real(0.5) * s;
     limit2_[i] = half * half;
   }
+  fit_columns(n);
   const auto ncx = static_cast<std::size_t>(ncx_);
   // 1. Cell of every grain; grains bucketed by column (counting sort along x), then by row within
   //    each column: order_ lists the grains cell by cell, column-major.

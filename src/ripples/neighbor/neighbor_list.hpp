@@ -3,7 +3,8 @@
 // Cells are squares of side >= 2 r_max + skin in the x-z plane, periodic in x. The grid is stored
 // column by column: for each column along x, its occupied cells in increasing height, so time and
 // memory are O(N + number of columns) whatever the height of the box (the tall, mostly empty box
-// of the paper costs nothing per empty cell above the bed), and a grain's neighbour cells are
+// of the paper costs nothing per empty cell above the bed); there are never more columns than
+// grains (wider ones in a sparse box), so that is O(N) whatever the length too; and a grain's neighbour cells are
 // found by a short binary search in three columns that, with the grains sorted by cell, are hot
 // in the cache (a hash table of the cells cost a cache miss per lookup: docs/performance.md). The list is a half list in CSR form: each pair once, stored
 // under the grain of lower index, the partners of each grain sorted by index so that the contact
@@ -31,7 +32,9 @@ class NeighborList {
   // a pair present before and after keeps its value, a new pair starts at 0. skins: the grains'
   // skins, instead of those the velocities give (a restored checkpoint's list); empty: computed.
   void build(const Grains& g, std::vector<real>& history, std::span<const real> skins = {});
-  // Cell column along x and cell row along z of a position (the grid of build()).
+  // Cell column along x and cell row along z of a position (the grid of the last build() or
+  // spatial_order(): columns of one cell's width, or wider when the box holds fewer grains than
+  // that many columns).
   std::int64_t cell_column(real x) const;
   std::int64_t cell_row(real z) const;
 
@@ -69,7 +72,11 @@ class NeighborList {
   real skin_max_ = 0, skin_time_ = 0;
   std::vector<real> grain_skin_, limit2_, cell_s_data_;
   real lx_ = 0, skin_ = 0, cell_ = 0, cell_x_ = 0, inv_cell_ = 0, inv_cell_x_ = 0;
-  std::int64_t ncx_ = 0;
+  // Columns along x: ncx_full_ of one cell's width each (configure), fewer and wider when the
+  // grains are fewer than that (fit_columns, at each build and spatial_order).
+  std::int64_t ncx_ = 0, ncx_full_ = 0;
+  void set_columns(std::int64_t ncx);
+  void fit_columns(std::size_t n);
   real max_radius_ = 0;
   // The cell grid, column by column along x: the grains of column c are order_[column_begin_[c]
   // .. column_begin_[c+1]) sorted by row; its occupied cells are column_cells_[c] ..
