@@ -4,7 +4,8 @@ one or more `ripples dispersion` folders, one per wind (docs/ripples.md). Run wi
 
   plot_dispersion.py DIR [DIR ...] [-o FIGDIR]
 
-Each DIR holds dispersion.toml (written by `ripples dispersion`) and the sine-bed runs of the sweep.
+Each DIR holds dispersion.toml (written by `ripples dispersion`) and the sine-bed runs of the sweep
+(and the runs of the folders it names in [with], from `ripples dispersion --with`).
 Writes into FIGDIR (default the first DIR):
   fig3a_dispersion.png   sigma(k) of every mode with its error (with --seeds, each bed's too), the fit
                          sigma = a phi_b k - b q_s k^2,
@@ -35,7 +36,9 @@ def load(path):
     with open(os.path.join(path, "dispersion.toml"), "rb") as f:
         d = tomllib.load(f)
     runs = []
-    for run in sorted(glob.glob(os.path.join(path, "*_wavenumber_mode=*"))):
+    # the folder's own runs and those of the folders its fit took with --with (paths relative to it)
+    folders = [path] + [os.path.join(path, w) for w in d.get("with", {}).get("folders", [])]
+    for run in sorted(r for p in folders for r in glob.glob(os.path.join(p, "*_wavenumber_mode=*"))):
         if not os.path.exists(os.path.join(run, "summary.toml")):
             continue
         with open(os.path.join(run, "config.toml"), "rb") as f:

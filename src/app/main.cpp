@@ -17,6 +17,7 @@
 #include "ripples/analysis/bed_analysis.hpp"
 #include "ripples/config/config.hpp"
 #include "ripples/config/toml_file.hpp"
+#include "ripples/fluid/wind.hpp"
 #include "ripples/io/run_output.hpp"
 #include "ripples/io/h5.hpp"
 #include "ripples/sim/dispersion.hpp"
@@ -76,14 +77,86 @@ Emerged emerged_wavelength(const std::string& run_dir) {
   return {e.mode, e.significance, t[first], t.back(), c.domain.lx, count};
 }
 
+// What the dispersion fit takes from each finished sine-bed run: sigma and c of its mode, with
+// q_s and phi_b of the run.
+struct DispersionRuns {
+  std::vector<GrowthPoint> sigma, speed;
+  std::vector<real> er, q;
+  std::size_t count = 0;
+};
+
+void add_dispersion_run(const Config& c, const std::filesystem::path& run_dir, const TransportSummary& summary,
+                        DispersionRuns& out) {
+  h5::File f = h5::File::open_read((run_dir / "run.h5").string());
+  // The growth rate fitted again from the run's recorded amplitudes of its mode (the run's own
+  // summary holds the same fit, by the estimator of the binary that ran it).
+  const std::vector<real> t = h5::read_vector<real>(f, "/bed_analysis/time");
+  const std::vector<real> a = h5::read_vector<real>(f, "/bed_analysis/mode_amplitude");
+  const std::vector<real> ph = h5::read_vector<real>(f, "/bed_analysis/mode_phase");
+  std::vector<real> tw, aw, pw;
+  for (std::size_t i = 0; i < t.size() && i < a.size() && i < ph.size(); ++i)
+    if (t[i] + 1e-9 >= c.output.average_start && a[i] > 0) tw.push_back(t[i]), aw.push_back(a[i]), pw.push_back(ph[i]);
+  if (tw.size() < 3) {
+    fmt::print(stderr, "ripples: dispersion: {} has {} bed samples from output.average_start = {}: left out\n",
+               run_dir.string(), tw.size(), c.output.average_start);
+    return;
+  }
+  const MeanError g = growth_rate(tw, aw);
+  const real k = 2 * std::numbers::pi / (c.domain.lx / c.bed.wavenumber_mode);
+  out.sigma.push_back({k, g.mean, g.error});
+  const MeanError v = phase_speed(tw, pw, k);  // the mode's speed, from its phase drift
+  out.speed.push_back({k, v.mean, v.error});
+  if (std::isfinite(summary.erosion_rate) && summary.erosion_rate_error > 0) {
+    out.er.push_back(summary.erosion_rate);
+    out.q.push_back(summary.q_s);
+  }
+  ++out.count;
+}
+
+// `--with DIR`: the finished runs of another `ripples dispersion` folder at the same wind (another
+// box, other beds), measured as this sweep's own. A different wind (s, R or u_*) is refused: its
+// sigma(k) is another curve.
+std::size_t add_dispersion_folder(const std::string& dir, const WindParams& wind, DispersionRuns& out) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> runs;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_directory() && e.path().filename().string().find("_wavenumber_mode=") != std::string::npos &&
+        fs::exists(e.path() / "summary.toml"))
+      runs.push_back(e.path());
+  if (ec) throw ConfigError(fmt::format("dispersion: --with {}: cannot read the folder ({})", dir, ec.message()));
+  std::sort(runs.begin(), runs.end());
+  if (runs.empty())
+    throw ConfigError(fmt::format("dispersion: --with {}: no finished sine-bed run in it (a folder "
+                                  "NNN_wavenumber_mode=M with a summary.toml, as `ripples dispersion` writes)",
+                                  dir));
+  for (const fs::path& r : runs) {
+    const Config c = load_config_file((r / "config.toml").string());
+    if (c.bed.shape != BedShape::sine)
+      throw ConfigError(fmt::format("dispersion: --with {}: {} is not a sine bed", dir, r.filename().string()));
+    const WindParams w = make_wind_params(c.wind);
+    auto same = [](real x, real y) { return std::fabs(x - y) <= 1e-9 * std::fmax(std::fabs(x), std::fabs(y)); };
+    if (!same(w.u_star, wind.u_star) || !same(w.density_ratio, wind.density_ratio) || !same(w.reynolds, wind.reynolds))
+      throw ConfigError(fmt::format(
+          "dispersion: --with {}: {} has u_* = {:.6g}, s = {:.6g}, R = {:.6g}, this sweep u_* = {:.6g}, s = {:.6g}, "
+          "R = {:.6g}: runs at different winds do not share one sigma(k)",
+          dir, r.filename().string(), w.u_star, w.density_ratio, w.reynolds, wind.u_star, wind.density_ratio,
+          wind.reynolds));
+    add_dispersion_run(c, r, read_summary_toml((r / "summary.toml").string()), out);
+  }
+  return runs.size();
+}
+
 // Sine beds of several modes at one wind; sigma(k) from each run's followed mode, fitted by
 // sigma = a phi_b k - b q_s k^2 with phi_b and q_s the means of the runs' own measurements.
 int run_dispersion(const std::string& case_file, const std::string& dir, const std::vector<int>& modes,
                    double amplitude, std::optional<double> duration, std::size_t jobs, const std::string& flat_bed,
-                   const std::vector<std::uint64_t>& seeds, const char* argv0) {
+                   const std::vector<std::uint64_t>& seeds, const std::vector<std::string>& with, const char* argv0) {
   std::string origin, base_dir;
   const std::string text = read_case(case_file, origin, base_dir);
-  if (modes.size() < 3) throw ConfigError("dispersion: give at least three --modes");
+  if (modes.size() < 3 && with.empty())
+    throw ConfigError("dispersion: give at least three --modes (or fewer, with --with folders that hold the others)");
+  if (modes.empty()) throw ConfigError("dispersion: give at least one --modes");
   std::vector<std::pair<std::string, std::string>> fixed = {{"bed.shape", "\"sine\""},
                                                             {"bed.amplitude", fmt::format("{:.17g}", amplitude)}};
   if (duration) fixed.emplace_back("time.duration", fmt::format("{:.17g}", *duration));
@@ -98,43 +171,48 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
   }
   SweepPlan plan = make_sweep(text, origin, base_dir, fixed, grid, dir);
   plan.jobs = jobs;
+  const WindParams wind = make_wind_params(plan.runs.front().config.wind);
+  // The other folders are read before anything runs: a wrong one stops the sweep at once.
+  DispersionRuns others;
+  std::vector<std::size_t> with_runs;
+  for (const std::string& w : with) with_runs.push_back(add_dispersion_folder(w, wind, others));
   const SweepOutcome o = run_sweep(plan, self_executable(argv0));
   const int code = report(o, dir);
-  std::vector<GrowthPoint> runs, run_speeds;
-  std::vector<real> er, eer, q, eq;
-  for (const SweepRow& row : read_sweep_results(plan)) {
-    if (!row.finished) continue;
-    const Config& c = row.run->config;
-    h5::File f = h5::File::open_read((std::filesystem::path(dir) / row.run->name / "run.h5").string());
-    // The growth rate fitted again from the run's recorded amplitudes of its mode (the run's own
-    // summary holds the same fit, by the estimator of the binary that ran it).
-    const std::vector<real> t = h5::read_vector<real>(f, "/bed_analysis/time");
-    const std::vector<real> a = h5::read_vector<real>(f, "/bed_analysis/mode_amplitude");
-    const std::vector<real> ph = h5::read_vector<real>(f, "/bed_analysis/mode_phase");
-    std::vector<real> tw, aw, pw;
-    for (std::size_t i = 0; i < t.size() && i < a.size() && i < ph.size(); ++i)
-      if (t[i] + 1e-9 >= c.output.average_start && a[i] > 0) tw.push_back(t[i]), aw.push_back(a[i]), pw.push_back(ph[i]);
-    if (tw.size() < 3) {
-      fmt::print(stderr, "ripples: dispersion: {} has {} bed samples from output.average_start = {}: left out\n",
-                 row.run->name, tw.size(), c.output.average_start);
-      continue;
-    }
-    const MeanError g = growth_rate(tw, aw);
-    const real k = 2 * std::numbers::pi / (c.domain.lx / c.bed.wavenumber_mode);
-    runs.push_back({k, g.mean, g.error});
-    const MeanError v = phase_speed(tw, pw, k);  // the mode's speed, from its phase drift
-    run_speeds.push_back({k, v.mean, v.error});
-    if (std::isfinite(row.summary.erosion_rate) && row.summary.erosion_rate_error > 0) {
-      er.push_back(row.summary.erosion_rate), eer.push_back(row.summary.erosion_rate_error);
-      q.push_back(row.summary.q_s), eq.push_back(row.summary.q_s_error);
-    }
-  }
+  DispersionRuns m;
+  for (const SweepRow& row : read_sweep_results(plan))
+    if (row.finished) add_dispersion_run(row.run->config, std::filesystem::path(dir) / row.run->name, row.summary, m);
+  const std::size_t own = m.count;
+  m.sigma.insert(m.sigma.end(), others.sigma.begin(), others.sigma.end());
+  m.speed.insert(m.speed.end(), others.speed.begin(), others.speed.end());
+  m.er.insert(m.er.end(), others.er.begin(), others.er.end());
+  m.q.insert(m.q.end(), others.q.begin(), others.q.end());
+  const std::vector<real>& er = m.er;
+  const std::vector<real>& q = m.q;
+  const std::vector<GrowthPoint>& runs = m.sigma;
+  const std::vector<GrowthPoint>& run_speeds = m.speed;
   if (er.empty()) throw std::runtime_error("dispersion: no run measured an erosion rate and a flux");
   const std::vector<GrowthPoint> pts = combine_realisations(runs), speeds = combine_realisations(run_speeds);
+  if (pts.size() < 3)
+    throw std::runtime_error(fmt::format("dispersion: {} wavenumbers measured ({} runs here, {} from --with), the fit "
+                                         "needs at least 3",
+                                         pts.size(), own, others.count));
   const MeanError phib = mean_with_error(er), qs = mean_with_error(q);
   const DispersionFit fit = fit_dispersion(pts, phib, qs);
   const std::string path = (std::filesystem::path(dir) / "dispersion.toml").string();
   std::string text_out = dispersion_toml(fit, pts, phib, qs, speeds);
+  if (!with.empty()) {
+    // Paths relative to this folder, so that the folders can be moved together.
+    text_out += "\n# Runs of other folders at the same wind fitted with this folder's (--with): each folder\n"
+                "# relative to this one, with the number of its runs taken.\n[with]\nfolders = [";
+    for (std::size_t i = 0; i < with.size(); ++i) {
+      const std::string rel = std::filesystem::relative(std::filesystem::absolute(with[i]),
+                                                        std::filesystem::absolute(dir)).generic_string();
+      text_out += fmt::format("{}\"{}\"", i ? ", " : "", rel);
+    }
+    text_out += "]\nruns = [";
+    for (std::size_t i = 0; i < with_runs.size(); ++i) text_out += fmt::format("{}{}", i ? ", " : "", with_runs[i]);
+    text_out += fmt::format("]\nown_runs = {}\n", own);
+  }
   std::optional<Emerged> em;
   if (!flat_bed.empty()) {
     em = emerged_wavelength(flat_bed);
@@ -294,6 +372,11 @@ int main(int argc, char** argv) {
                          "a run from a flat bed at the same wind (its folder): compare the wavelength that emerged in it "
                          "with the most unstable one")
       ->check(CLI::ExistingDirectory);
+  std::vector<std::string> dis_with;
+  dispersion->add_option("--with", dis_with,
+                         "other `ripples dispersion` folders at the same wind (another box, other beds): their finished "
+                         "runs join this sweep's in the fit (then fewer than three --modes will do)")
+      ->check(CLI::ExistingDirectory);
 
   auto* threshold = app.add_subcommand("threshold", "measure u_th: runs at several u_*, fit of q_s(u_*)");
   threshold->add_option("case", th_case, "case file (TOML); the built-in case without one");
@@ -329,7 +412,9 @@ int main(int argc, char** argv) {
       if (sweep_jobs > 0) plan.jobs = sweep_jobs;
       return report(run_sweep(plan, self_executable(argv[0])), sweep_dir);
     }
-    if (*dispersion) return run_dispersion(dis_case, dis_dir, dis_modes, dis_amp, dis_duration, dis_jobs, dis_flat, dis_seeds, argv[0]);
+    if (*dispersion)
+      return run_dispersion(dis_case, dis_dir, dis_modes, dis_amp, dis_duration, dis_jobs, dis_flat, dis_seeds, dis_with,
+                            argv[0]);
     if (*threshold) return run_threshold(th_case, th_dir, th_u, th_duration, th_jobs, th_spin, th_spin_time, argv[0]);
     if (*bed) {
       const std::size_t n = make_bed(load(bed_cfg_file), bed_out);

@@ -83,6 +83,62 @@ A = 2 * np.abs(np.fft.rfft(Z, axis=1)[:, m]) / Z.shape[1]
 assert np.allclose(b["summary/mode_amplitude"][:], A, rtol=1e-9, atol=1e-12), (b["summary/mode_amplitude"][:3], A[:3])
 print(f"dispersion: lambda* = {d['lambda_max'][0]:.3g} +- {d['lambda_max'][1]:.2g}, flat bed mode {m}: passed")
 PY
+# --with: the same runs split between two folders (symlinked, nothing runs again) give the same
+# points, and the fit is the weighted line sigma/k = a phi_b - b q_s k through them (recomputed
+# here with numpy, q_s and phi_b the means over all six runs).
+mkdir -p "$work/e" "$work/f"
+for r in "$work"/d/00[01]_wavenumber_mode=1_seed=*; do ln -s "$r" "$work/e/"; done
+for r in "$work"/d/00[2-5]_wavenumber_mode=[23]_seed=*; do ln -s "$r" "$work/f/"; done
+"$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/e" --modes 1 --seeds 2 3 -j 2 --with "$work/f" \
+  > "$work/with.log" 2>&1 || { cat "$work/with.log"; exit 1; }
+grep -q "^sweep: 0 run, 2 already finished" "$work/with.log" || { cat "$work/with.log"; exit 1; }
+/usr/bin/python3 - "$work" <<'PY'
+import sys, tomllib, math, glob, numpy as np
+w = sys.argv[1]
+d = tomllib.load(open(f"{w}/d/dispersion.toml", "rb"))
+e = tomllib.load(open(f"{w}/e/dispersion.toml", "rb"))
+assert e["with"]["folders"] == ["../f"] and e["with"]["runs"] == [4] and e["with"]["own_runs"] == 2, e["with"]
+pd = sorted(d["point"], key=lambda p: p["k"])
+pe = sorted(e["point"], key=lambda p: p["k"])
+assert len(pe) == 3 and all(math.isclose(a["k"], b["k"]) and a["sigma"] == b["sigma"] and a["realisations"] == 2
+                            for a, b in zip(pd, pe)), (pd, pe)
+q, phi = [], []
+for s in sorted(glob.glob(f"{w}/d/*_wavenumber_mode=*/summary.toml")):
+    t = tomllib.load(open(s, "rb"))
+    q.append(t["q_s"][0]); phi.append(t["erosion_rate"][0])
+k = np.array([p["k"] for p in pe]); sig = np.array([p["sigma"][0] for p in pe]); err = np.array([p["sigma"][1] for p in pe])
+wt = (k / err) ** 2
+A = np.vstack([np.ones_like(k), -k]).T
+cov = np.linalg.inv(A.T @ (A * wt[:, None]))
+c0, c1 = cov @ (A.T @ (wt * sig / k))
+for key, want in (("a", c0 / np.mean(phi)), ("b", c1 / np.mean(q)), ("q_s", np.mean(q)), ("erosion_rate", np.mean(phi))):
+    assert math.isclose(e[key][0], want, rel_tol=1e-6, abs_tol=1e-12), (key, e[key], want)
+    assert math.isclose(e[key][0], d[key][0], rel_tol=1e-9, abs_tol=1e-15), (key, e[key], d[key])
+print(f"dispersion --with: a = {e['a'][0]:.4g}, b = {e['b'][0]:.4g} as one folder's and numpy's: passed")
+PY
+# A --with folder at another wind is refused (exit 2) before anything runs, naming the run and both winds.
+mkdir -p "$work/g/000_wavenumber_mode=4"
+cp "$work"/d/000_wavenumber_mode=1_seed=2/{config.toml,summary.toml,run.h5} "$work/g/000_wavenumber_mode=4/"
+sed -i 's/^u_star = 12\(\.0*\)\?$/u_star = 11/' "$work/g/000_wavenumber_mode=4/config.toml"
+grep -q '^u_star = 11$' "$work/g/000_wavenumber_mode=4/config.toml"
+set +e
+"$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d3" --modes 1 --with "$work/g" > "$work/bad3.log" 2>&1
+rc=$?
+set -e
+[ "$rc" = 2 ] || { echo "expected exit 2, got $rc"; cat "$work/bad3.log"; exit 1; }
+grep -q "000_wavenumber_mode=4 has u_\* = 11.*this sweep u_\* = 12.*different winds" "$work/bad3.log" || { cat "$work/bad3.log"; exit 1; }
+[ ! -e "$work/d3" ] || { echo "a refused command wrote $work/d3"; exit 1; }
+# Fewer than three modes without --with, and a --with folder with no finished run: exit 2 as well.
+for args in "--modes 1 2" "--modes 1 --with $work/d3x"; do
+  mkdir -p "$work/d3x"
+  set +e
+  "$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d4" $args > "$work/bad4.log" 2>&1
+  rc=$?
+  set -e
+  [ "$rc" = 2 ] || { echo "$args: expected exit 2, got $rc"; cat "$work/bad4.log"; exit 1; }
+  grep -q "three --modes\|no finished sine-bed run" "$work/bad4.log" || { cat "$work/bad4.log"; exit 1; }
+  [ ! -e "$work/d4" ] || { echo "a refused command wrote $work/d4"; exit 1; }
+done
 # A --flat-bed folder that does not exist is a command-line error (exit 2), before any run.
 set +e
 "$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d2" --modes 1 2 3 --flat-bed "$work/none" > "$work/bad.log" 2>&1
