@@ -175,7 +175,16 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
   // The other folders are read before anything runs: a wrong one stops the sweep at once.
   DispersionRuns others;
   std::vector<std::size_t> with_runs;
-  for (const std::string& w : with) with_runs.push_back(add_dispersion_folder(w, wind, others));
+  std::vector<std::filesystem::path> seen = {std::filesystem::weakly_canonical(dir)};
+  for (const std::string& w : with) {
+    // The output folder itself, or a folder given twice, would count its runs twice.
+    const std::filesystem::path canon = std::filesystem::weakly_canonical(w);
+    if (std::find(seen.begin(), seen.end(), canon) != seen.end())
+      throw ConfigError(fmt::format("dispersion: --with {}: {}; its runs would count twice", w,
+                                    canon == seen.front() ? "the output folder itself" : "given twice"));
+    seen.push_back(canon);
+    with_runs.push_back(add_dispersion_folder(w, wind, others));
+  }
   const SweepOutcome o = run_sweep(plan, self_executable(argv0));
   const int code = report(o, dir);
   DispersionRuns m;

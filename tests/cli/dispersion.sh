@@ -128,17 +128,26 @@ set -e
 [ "$rc" = 2 ] || { echo "expected exit 2, got $rc"; cat "$work/bad3.log"; exit 1; }
 grep -q "000_wavenumber_mode=4 has u_\* = 11.*this sweep u_\* = 12.*different winds" "$work/bad3.log" || { cat "$work/bad3.log"; exit 1; }
 [ ! -e "$work/d3" ] || { echo "a refused command wrote $work/d3"; exit 1; }
-# Fewer than three modes without --with, and a --with folder with no finished run: exit 2 as well.
-for args in "--modes 1 2" "--modes 1 --with $work/d3x"; do
-  mkdir -p "$work/d3x"
+# Fewer than three modes without --with, a --with folder with no finished run, the output folder
+# itself or a folder given twice as --with: exit 2 as well.
+mkdir -p "$work/d3x" "$work/d4"
+n=0
+while IFS='|' read -r args want; do
   set +e
-  "$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d4" $args > "$work/bad4.log" 2>&1
+  "$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d4" $args < /dev/null > "$work/bad4.log" 2>&1
   rc=$?
   set -e
   [ "$rc" = 2 ] || { echo "$args: expected exit 2, got $rc"; cat "$work/bad4.log"; exit 1; }
-  grep -q "three --modes\|no finished sine-bed run" "$work/bad4.log" || { cat "$work/bad4.log"; exit 1; }
-  [ ! -e "$work/d4" ] || { echo "a refused command wrote $work/d4"; exit 1; }
-done
+  grep -qF -- "$want" "$work/bad4.log" || { echo "$args: expected '$want'"; cat "$work/bad4.log"; exit 1; }
+  [ -z "$(ls -A "$work/d4")" ] || { echo "$args: a refused command wrote into $work/d4"; exit 1; }
+  n=$((n + 1))
+done <<REFUSED
+--modes 1 2|at least three --modes
+--modes 1 --with $work/d3x|--with $work/d3x: no finished sine-bed run
+--modes 1 --with $work/d4|--with $work/d4: the output folder itself
+--modes 1 --with $work/f $work/f|--with $work/f: given twice
+REFUSED
+[ "$n" = 4 ] || { echo "$n of the 4 refusals checked"; exit 1; }
 # A --flat-bed folder that does not exist is a command-line error (exit 2), before any run.
 set +e
 "$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d2" --modes 1 2 3 --flat-bed "$work/none" > "$work/bad.log" 2>&1
