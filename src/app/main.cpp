@@ -151,7 +151,8 @@ std::size_t add_dispersion_folder(const std::string& dir, const WindParams& wind
 // sigma = a phi_b k - b q_s k^2 with phi_b and q_s the means of the runs' own measurements.
 int run_dispersion(const std::string& case_file, const std::string& dir, const std::vector<int>& modes,
                    double amplitude, std::optional<double> duration, std::size_t jobs, const std::string& flat_bed,
-                   const std::vector<std::uint64_t>& seeds, const std::vector<std::string>& with, const char* argv0) {
+                   const std::vector<std::uint64_t>& seeds, const std::vector<std::string>& with, bool fit_only,
+                   const char* argv0) {
   std::string origin, base_dir;
   const std::string text = read_case(case_file, origin, base_dir);
   if (modes.size() < 3 && with.empty())
@@ -185,8 +186,18 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
     seen.push_back(canon);
     with_runs.push_back(add_dispersion_folder(w, wind, others));
   }
-  const SweepOutcome o = run_sweep(plan, self_executable(argv0));
-  const int code = report(o, dir);
+  int code = 0;
+  if (fit_only) {
+    // Nothing runs: the fit of the runs already finished (a sweep still going, or stopped).
+    if (!std::filesystem::is_directory(dir))
+      throw ConfigError(fmt::format("dispersion: --fit-only: {} is not a folder of runs", dir));
+    std::size_t done = 0;
+    for (const SweepRow& row : read_sweep_results(plan)) done += row.finished ? 1 : 0;
+    fmt::print("dispersion --fit-only: {} of the {} runs of {} are finished; nothing is run\n", done, plan.runs.size(),
+               dir);
+  } else {
+    code = report(run_sweep(plan, self_executable(argv0)), dir);
+  }
   DispersionRuns m;
   for (const SweepRow& row : read_sweep_results(plan))
     if (row.finished) add_dispersion_run(row.run->config, std::filesystem::path(dir) / row.run->name, row.summary, m);
@@ -386,6 +397,9 @@ int main(int argc, char** argv) {
                          "other `ripples dispersion` folders at the same wind (another box, other beds): their finished "
                          "runs join this sweep's in the fit (then fewer than three --modes will do)")
       ->check(CLI::ExistingDirectory);
+  bool dis_fit_only = false;
+  dispersion->add_flag("--fit-only", dis_fit_only,
+                       "run nothing: fit the runs of DIR already finished (the same --modes and --seeds as the sweep)");
 
   auto* threshold = app.add_subcommand("threshold", "measure u_th: runs at several u_*, fit of q_s(u_*)");
   threshold->add_option("case", th_case, "case file (TOML); the built-in case without one");
@@ -423,7 +437,7 @@ int main(int argc, char** argv) {
     }
     if (*dispersion)
       return run_dispersion(dis_case, dis_dir, dis_modes, dis_amp, dis_duration, dis_jobs, dis_flat, dis_seeds, dis_with,
-                            argv[0]);
+                            dis_fit_only, argv[0]);
     if (*threshold) return run_threshold(th_case, th_dir, th_u, th_duration, th_jobs, th_spin, th_spin_time, argv[0]);
     if (*bed) {
       const std::size_t n = make_bed(load(bed_cfg_file), bed_out);

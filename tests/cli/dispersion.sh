@@ -83,6 +83,20 @@ A = 2 * np.abs(np.fft.rfft(Z, axis=1)[:, m]) / Z.shape[1]
 assert np.allclose(b["summary/mode_amplitude"][:], A, rtol=1e-9, atol=1e-12), (b["summary/mode_amplitude"][:3], A[:3])
 print(f"dispersion: lambda* = {d['lambda_max'][0]:.3g} +- {d['lambda_max'][1]:.2g}, flat bed mode {m}: passed")
 PY
+# --fit-only: nothing runs (the folder of mode 4 is not made), the finished runs give the same fit.
+cp "$work/d/dispersion.toml" "$work/d_first.toml"
+"$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d" --modes 1 2 3 4 --seeds 2 3 --fit-only \
+  > "$work/fit.log" 2>&1 || { cat "$work/fit.log"; exit 1; }
+grep -q "^dispersion --fit-only: 6 of the 8 runs of .* are finished; nothing is run" "$work/fit.log" || { cat "$work/fit.log"; exit 1; }
+if ls -d "$work"/d/*_wavenumber_mode=4_* > /dev/null 2>&1; then echo "--fit-only made a run folder"; exit 1; fi
+diff -B <(sed '/^\[flat_bed\]/,$d; /^# The pattern that emerged/,$d' "$work/d_first.toml") "$work/d/dispersion.toml" \
+  || { echo "--fit-only changed the fit"; exit 1; }
+set +e
+"$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/none" --modes 1 2 3 --fit-only > "$work/bad5.log" 2>&1
+rc=$?
+set -e
+[ "$rc" = 2 ] && grep -q "is not a folder of runs" "$work/bad5.log" || { echo "rc $rc"; cat "$work/bad5.log"; exit 1; }
+[ ! -e "$work/none" ] || { echo "a refused --fit-only wrote $work/none"; exit 1; }
 # --with: the same runs split between two folders (symlinked, nothing runs again) give the same
 # points, and the fit is the weighted line sigma/k = a phi_b - b q_s k through them (recomputed
 # here with numpy, q_s and phi_b the means over all six runs).

@@ -418,3 +418,44 @@ TEST(Dispersion, RealisationsCombineIntoOneGrowthRateEachWithTheirScatter) {
   EXPECT_DOUBLE_EQ(p[2].sigma, -1e-3);
   EXPECT_DOUBLE_EQ(p[2].sigma_error, 2e-4);
 }
+
+TEST(BedAnalysis, SlopeErrorsOfSlowlyDecorrelatingSamplesAreFlagged) {
+  // A run's bed mode: log |Z^| and the phase decorrelate over 50-200 samples of a 1000-sample
+  // record (docs/ripples.md). Here AR(1) noise with tau = 100 samples (rho = 99/101), 1000
+  // samples: 10 independent ones. Blocking (blocks of at most 1000/16 samples) cannot see such a
+  // correlation and alone gave errors 2.15 times too small (rms pull; an independent numpy Monte
+  // Carlo of the same estimators, 600 draws). With the autocorrelation time they are still too
+  // small (no estimate from one detrended series of ~10 correlation times is unbiased: numpy
+  // 1.43), and the estimators say so by reporting few independent samples. The rms pull must be
+  // below 1.7 (300 draws: its own scatter is ~0.06; blocking alone fails this) and the mean
+  // count of independent samples below 25 (true 10; the low bias of tau doubles it).
+  std::mt19937_64 rng(12);
+  std::normal_distribution<real> e(0, 1);
+  const real sigma = 2e-4, c = 0.005, k = 2 * kPi / 400, rho = 99.0 / 101.0, sd = 0.05;
+  real pull_g = 0, pull_c = 0, n_g = 0, n_c = 0;
+  std::size_t most = 0;
+  const int draws = 300;
+  for (int d = 0; d < draws; ++d) {
+    std::vector<real> t, amp, ph;
+    real ng = sd * e(rng), np = sd * e(rng);
+    for (int s = 0; s < 1000; ++s) {
+      ng = rho * ng + std::sqrt(1 - rho * rho) * sd * e(rng);
+      np = rho * np + std::sqrt(1 - rho * rho) * sd * e(rng);
+      t.push_back(200.0 + s);
+      amp.push_back(2 * std::exp(sigma * t.back() + ng));
+      ph.push_back(0.3 - k * c * t.back() + np);
+    }
+    const MeanError g = growth_rate(t, amp), v = phase_speed(t, ph, k);
+    pull_g += (g.mean - sigma) * (g.mean - sigma) / (g.error * g.error) / draws;
+    pull_c += (v.mean - c) * (v.mean - c) / (v.error * v.error) / draws;
+    n_g += static_cast<real>(g.n) / draws;
+    n_c += static_cast<real>(v.n) / draws;
+    most = std::max({most, g.n, v.n});
+  }
+  std::printf("tau = 100 samples of 1000: pull rms %.3g (growth), %.3g (speed); independent samples %.3g, %.3g "
+              "(at most %zu)\n", std::sqrt(pull_g), std::sqrt(pull_c), n_g, n_c, most);
+  EXPECT_LT(std::sqrt(pull_g), 1.7);
+  EXPECT_LT(std::sqrt(pull_c), 1.7);
+  EXPECT_LT(n_g, 25);
+  EXPECT_LT(n_c, 25);
+}

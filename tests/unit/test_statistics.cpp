@@ -204,3 +204,35 @@ TEST(Statistics, WeightedLineFitErrorsMatchTheirMonteCarloSpread) {
   EXPECT_NEAR(sd(bs) / std::sqrt(last.var_b), 1, 0.05);
   EXPECT_NEAR(sd(x0s) / last.x_intercept_error(), 1, 0.05);
 }
+
+TEST(Statistics, IntegratedCorrelationTimeOfAnAr1Series) {
+  // x_t = rho x_{t-1} + e_t has tau = 1 + 2 sum rho^l = (1 + rho) / (1 - rho): 19 for rho = 0.9.
+  // Over 20 series of 2^16 values the mean estimate must be within 10 % of it: one estimate
+  // scatters by ~sqrt(2 (2 W + 1) / n) ~ 8 % with a window W of ~100 lags (Sokal), so the mean of
+  // 20 by ~2 %, and cutting the sum at the first negative lag drops a tail of rho^W ~ 1e-5.
+  // Independent samples: 1, within the few lags a white series stays positive (each lag's
+  // correlation scatters by 1/sqrt(n) = 0.004).
+  std::mt19937_64 rng(8);
+  std::normal_distribution<real> e(0, 1);
+  const std::size_t n = 1 << 16;
+  for (const real rho : {0.9, 0.0}) {
+    const real exact = (1 + rho) / (1 - rho);
+    real mean = 0;
+    for (int rep = 0; rep < 20; ++rep) {
+      std::vector<real> x(n);
+      real prev = 0;
+      for (auto& v : x) v = prev = rho * prev + e(rng);
+      const real tau = integrated_correlation_time(x);
+      EXPECT_GE(tau, 1);
+      mean += tau / 20;
+    }
+    std::printf("rho %.1f: tau %.4g (exact %.4g)\n", rho, mean, exact);
+    if (rho > 0)
+      EXPECT_NEAR(mean / exact, 1, 0.10);
+    else
+      EXPECT_LT(mean, 1.05);
+  }
+  // Too short or constant: 1.
+  EXPECT_EQ(integrated_correlation_time(std::vector<real>{1, 2}), 1);
+  EXPECT_EQ(integrated_correlation_time(std::vector<real>(10, 3.0)), 1);
+}

@@ -18,18 +18,29 @@ constexpr real kTwoPi = 2 * std::numbers::pi_v<real>;
 // are sampled faster than their noise decorrelates (Z is a running average over
 // wind.averaging_time, and the grains near the surface move on longer times still), so the
 // residual-scatter error of fit_line, which takes the samples as independent, is too small by the
-// square root of the residuals' integrated correlation time in samples. That factor is measured by
-// blocking the residuals (Flyvbjerg & Petersen: (blocked error / naive error)^2), and is the
-// slope's variance inflation when the correlation time is short against the series (the abscissa
-// then barely changes over it). Never below the independent-sample error.
-real correlated_slope_error(std::span<const real> x, std::span<const real> y, const LineFit& f) {
+// square root of the residuals' integrated correlation time in samples: the slope's variance
+// inflation when the correlation time is short against the series. The inflation is the larger
+// of two estimates of that time: blocking the residuals (Flyvbjerg & Petersen: (blocked error /
+// naive error)^2), which cannot see beyond blocks of n/16 samples, and the autocorrelation summed
+// to its first zero (integrated_correlation_time), which can. A run's bed mode decorrelates over
+// 50-200 samples of 1000 (docs/ripples.md), where blocking alone gave errors 1.4-2.6 times too
+// small. Never below the independent-sample error. Also the number of independent samples,
+// n / inflation: with few (under ~20), any error from one series is itself uncertain and, from a
+// detrended series, biased low (BedAnalysis.SlopeErrorsOfSlowlyDecorrelatingSamplesAreFlagged).
+struct SlopeError {
+  real error = 0;
+  std::size_t independent = 0;
+};
+SlopeError correlated_slope_error(std::span<const real> x, std::span<const real> y, const LineFit& f) {
   std::vector<real> r(y.size());
   for (std::size_t i = 0; i < y.size(); ++i) r[i] = y[i] - (f.a + f.b * x[i]);
   const BlockedError be = blocked_mean(r);
-  real inflation = 1;
+  real inflation = integrated_correlation_time(r);
   if (be.naive_error > 0 && std::isfinite(be.value.error))
-    inflation = std::fmax(1, (be.value.error / be.naive_error) * (be.value.error / be.naive_error));
-  return std::sqrt(f.var_b * inflation);
+    inflation = std::fmax(inflation, (be.value.error / be.naive_error) * (be.value.error / be.naive_error));
+  inflation = std::fmax(1, inflation);
+  const auto independent = static_cast<std::size_t>(std::fmax(1, std::floor(static_cast<real>(y.size()) / inflation)));
+  return {std::sqrt(f.var_b * inflation), independent};
 }
 
 // Real -> half-complex transform of z (unnormalised), with FFTW's estimate planner.
@@ -240,7 +251,8 @@ MeanError phase_speed(std::span<const real> t, std::span<const real> phase, real
     u[i] = u[i - 1] + d;
   }
   const LineFit f = fit_line(t, u);
-  return {-f.b / k, correlated_slope_error(t, u, f) / std::fabs(k), t.size()};
+  const SlopeError e = correlated_slope_error(t, u, f);
+  return {-f.b / k, e.error / std::fabs(k), e.independent};
 }
 
 real profile_shift(std::span<const real> a, std::span<const real> b, real length) {
@@ -299,7 +311,8 @@ MeanError growth_rate(std::span<const real> t, std::span<const real> amplitude) 
     y[i] = std::log(amplitude[i]);
   }
   const LineFit f = fit_line(t, y);
-  return {f.b, correlated_slope_error(t, y, f), t.size()};
+  const SlopeError e = correlated_slope_error(t, y, f);
+  return {f.b, e.error, e.independent};
 }
 
 }  // namespace ripples

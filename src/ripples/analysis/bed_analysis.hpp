@@ -78,8 +78,9 @@ real rms_amplitude(std::span<const real> z);
 
 // Propagation speed of mode m from its phase over time: for Z = A cos(k (x - c t) + p0), the
 // phase falls as -k c t; the phases are unwrapped and fitted by a straight line. Returns c and
-// its error (from the fit's residual scatter, inflated by the residuals' correlation time, which
-// blocking measures: the samples of a run are correlated).
+// its error (from the fit's residual scatter, inflated by the residuals' correlation time: the
+// samples of a run are correlated), n the number of independent samples that leaves (under ~20:
+// the error is itself uncertain and rather too small than too large).
 MeanError phase_speed(std::span<const real> t, std::span<const real> phase, real k);
 
 // Shift of profile b against profile a (periodic): the lag within half the dominant wavelength of
@@ -93,7 +94,7 @@ MeanError spacetime_speed(std::span<const real> t, std::span<const std::vector<r
 
 // Growth rate sigma of a mode from |Z^(k)|(t) = A0 exp(sigma t): a straight-line fit of
 // log |Z^(k)| in t (amplitudes must be > 0), with its error (inflated for correlated samples, as
-// for phase_speed).
+// for phase_speed) and n the independent samples.
 MeanError growth_rate(std::span<const real> t, std::span<const real> amplitude);
 
 }  // namespace ripples

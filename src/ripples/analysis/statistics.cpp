@@ -44,6 +44,28 @@ BlockedError blocked_mean(std::span<const real> series, std::size_t min_blocks) 
   return r;
 }
 
+real integrated_correlation_time(std::span<const real> series) {
+  const std::size_t n = series.size();
+  if (n < 3) return 1;
+  real mean = 0, scale = 0;
+  for (real v : series) mean += v, scale = std::fmax(scale, std::fabs(v));
+  mean /= static_cast<real>(n);
+  std::vector<real> d(n);
+  for (std::size_t i = 0; i < n; ++i) d[i] = series[i] - mean;
+  real c0 = 0;
+  for (real v : d) c0 += v * v;
+  // A constant series (to rounding of its mean): no fluctuation to correlate.
+  if (!(c0 > static_cast<real>(n) * (1e-12 * scale) * (1e-12 * scale))) return 1;
+  real tau = 1;
+  for (std::size_t lag = 1; lag < n; ++lag) {
+    real c = 0;  // the biased estimator (divided by n, as c0): positive definite, smaller at long lags
+    for (std::size_t i = 0; i + lag < n; ++i) c += d[i] * d[i + lag];
+    if (c < 0) break;
+    tau += 2 * c / c0;
+  }
+  return std::fmax(1, tau);
+}
+
 SteadyState mser_steady_state(std::span<const real> series, std::size_t batch) {
   if (batch == 0) throw std::invalid_argument("mser_steady_state: batch must be >= 1");
   const std::size_t nb = series.size() / batch;

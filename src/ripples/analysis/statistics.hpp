@@ -31,6 +31,13 @@ struct BlockedError {
 };
 BlockedError blocked_mean(std::span<const real> series, std::size_t min_blocks = 16);
 
+// Integrated autocorrelation time of a series, in samples: 1 + 2 sum_{l >= 1} rho(l), the sum
+// taken over the lags before the autocorrelation (of the series less its mean) first falls below
+// zero; beyond that it is noise. 1 for independent samples (never below 1); n / tau independent
+// samples. Unlike blocking, it sees correlations lasting a tenth of the series or more; like any
+// estimate from one series, it is biased low when the series holds only a few correlation times.
+real integrated_correlation_time(std::span<const real> series);
+
 // Start of the steady state by MSER (White, Simulation 69, 323 (1997)): over batch means of
 // `batch` consecutive values, the truncation d that minimises the squared standard error of the
 // mean of what is left, sum (y_i - mean)^2 / (n - d)^2, searched over the first half of the series.

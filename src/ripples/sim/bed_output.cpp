@@ -88,6 +88,10 @@ BedSummary BedRecorder::finish(real from) {
   out_.write_array("/bed_analysis/summary/speed_spacetime",
                    std::vector<real>{s.speed_spacetime.mean, s.speed_spacetime.error});
   out_.write_array("/bed_analysis/summary/growth_rate", std::vector<real>{s.growth_rate.mean, s.growth_rate.error});
+  // How many independent samples each fit had (n / the residuals' correlation time): under ~20
+  // the error is itself uncertain and rather too small (phase_speed, growth_rate).
+  out_.write_array("/bed_analysis/summary/independent_samples",
+                   std::vector<real>{static_cast<real>(s.growth_rate.n), static_cast<real>(s.speed_phase.n)});
   return s;
 }
 

@@ -360,6 +360,10 @@ class Driver {
                    "speed {:.3g} +- {:.2g} (phase) and {:.3g} +- {:.2g} (space-time) sqrt(g d)\n", b.mode, b.wavelength,
                    cfg_.output.average_start, b.growth_rate.mean, b.growth_rate.error, b.speed_phase.mean,
                    b.speed_phase.error, b.speed_spacetime.mean, b.speed_spacetime.error);
+      if (b.mode > 0 && std::min(b.growth_rate.n, b.speed_phase.n) < 20)
+        fmt::print(stderr, "[bed] the fits had {} and {} independent samples (the residuals stay correlated over many "
+                   "profiles): their errors are uncertain and rather too small; run longer, or on several beds "
+                   "(ripples dispersion --seeds)\n", b.growth_rate.n, b.speed_phase.n);
       if (b.emergence.trials > 0)
         fmt::print(stderr, "[bed] mode {} emerged on Z - Z(0) with {:.3g} times the power of the modes around it: "
                    "false-alarm probability {:.2g} ({})\n", b.mode, b.emergence.ratio, b.emergence.false_alarm,
