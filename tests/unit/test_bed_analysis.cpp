@@ -261,6 +261,28 @@ TEST(BedAnalysis, GrowthRateOfANoisyGrowingMode) {
   EXPECT_THROW(growth_rate(std::vector<real>{0, 1, 2}, std::vector<real>{1, 0, 1}), std::invalid_argument);
 }
 
+namespace {
+// One run's record of a growing, moving mode: amplitude 2 exp(sigma t) and phase 0.3 - k c t from
+// t = 200, one sample a time unit, log |Z^| and the phase each with its own AR(1) noise (standard
+// deviation sd, lag-one correlation rho).
+struct ModeRecord {
+  std::vector<real> t, amp, ph;
+};
+ModeRecord noisy_mode_record(std::mt19937_64& rng, int samples, real sigma, real c, real k, real rho, real sd) {
+  std::normal_distribution<real> e(0, 1);
+  ModeRecord r;
+  real ng = sd * e(rng), np = sd * e(rng);
+  for (int s = 0; s < samples; ++s) {
+    ng = rho * ng + std::sqrt(1 - rho * rho) * sd * e(rng);
+    np = rho * np + std::sqrt(1 - rho * rho) * sd * e(rng);
+    r.t.push_back(200.0 + s);
+    r.amp.push_back(2 * std::exp(sigma * r.t.back() + ng));
+    r.ph.push_back(0.3 - k * c * r.t.back() + np);
+  }
+  return r;
+}
+}  // namespace
+
 TEST(BedAnalysis, GrowthRateAndPhaseSpeedErrorsHoldForCorrelatedSamples) {
   // A run samples its profile every sqrt(d/g), faster than the noise decorrelates. Here log |Z^|
   // and the phase carry AR(1) noise of correlation time 5 samples (rho = exp(-1/5): integrated
@@ -272,21 +294,12 @@ TEST(BedAnalysis, GrowthRateAndPhaseSpeedErrorsHoldForCorrelatedSamples) {
   // Independent-sample errors give sqrt(10) = 3.2: the check fails without the correction (it was
   // so before 2026-12-15).
   std::mt19937_64 rng(11);
-  std::normal_distribution<real> e(0, 1);
   const real sigma = 5e-4, c = 0.01, k = 2 * kPi / 100, rho = std::exp(-1.0 / 5), sd = 0.05;
   real pull_g = 0, pull_c = 0;
   const int draws = 400;
   for (int d = 0; d < draws; ++d) {
-    std::vector<real> t, amp, ph;
-    real ng = sd * e(rng), np = sd * e(rng);
-    for (int s = 0; s < 2000; ++s) {
-      ng = rho * ng + std::sqrt(1 - rho * rho) * sd * e(rng);
-      np = rho * np + std::sqrt(1 - rho * rho) * sd * e(rng);
-      t.push_back(200.0 + s);
-      amp.push_back(2 * std::exp(sigma * t.back() + ng));
-      ph.push_back(0.3 - k * c * t.back() + np);
-    }
-    const MeanError g = growth_rate(t, amp), v = phase_speed(t, ph, k);
+    const ModeRecord r = noisy_mode_record(rng, 2000, sigma, c, k, rho, sd);
+    const MeanError g = growth_rate(r.t, r.amp), v = phase_speed(r.t, r.ph, k);
     pull_g += (g.mean - sigma) * (g.mean - sigma) / (g.error * g.error);
     pull_c += (v.mean - c) * (v.mean - c) / (v.error * v.error);
   }
@@ -430,22 +443,13 @@ TEST(BedAnalysis, SlopeErrorsOfSlowlyDecorrelatingSamplesAreFlagged) {
   // below 1.7 (300 draws: its own scatter is ~0.06; blocking alone fails this) and the mean
   // count of independent samples below 25 (true 10; the low bias of tau doubles it).
   std::mt19937_64 rng(12);
-  std::normal_distribution<real> e(0, 1);
   const real sigma = 2e-4, c = 0.005, k = 2 * kPi / 400, rho = 99.0 / 101.0, sd = 0.05;
   real pull_g = 0, pull_c = 0, n_g = 0, n_c = 0;
   std::size_t most = 0;
   const int draws = 300;
   for (int d = 0; d < draws; ++d) {
-    std::vector<real> t, amp, ph;
-    real ng = sd * e(rng), np = sd * e(rng);
-    for (int s = 0; s < 1000; ++s) {
-      ng = rho * ng + std::sqrt(1 - rho * rho) * sd * e(rng);
-      np = rho * np + std::sqrt(1 - rho * rho) * sd * e(rng);
-      t.push_back(200.0 + s);
-      amp.push_back(2 * std::exp(sigma * t.back() + ng));
-      ph.push_back(0.3 - k * c * t.back() + np);
-    }
-    const MeanError g = growth_rate(t, amp), v = phase_speed(t, ph, k);
+    const ModeRecord r = noisy_mode_record(rng, 1000, sigma, c, k, rho, sd);
+    const MeanError g = growth_rate(r.t, r.amp), v = phase_speed(r.t, r.ph, k);
     pull_g += (g.mean - sigma) * (g.mean - sigma) / (g.error * g.error) / draws;
     pull_c += (v.mean - c) * (v.mean - c) / (v.error * v.error) / draws;
     n_g += static_cast<real>(g.n) / draws;
