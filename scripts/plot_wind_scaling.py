@@ -12,7 +12,8 @@ For each DIR (dispersion.toml and its runs) it takes:
   c        the phase speed of the measured mode of largest sigma (dispersion.toml's speed)
   q_s/phi_b  the transport length, from q_s and erosion_rate with their errors
 Writes into FIGDIR (default the first DIR):
-  fig2_wind_scaling.png  (a) lambda against u*/u_th with q_s/phi_b on a second axis, (b) c and phi_b
+  fig2_wind_scaling.png  (a) lambda against u*/u_th with q_s/phi_b on a second axis (lines: the fits
+                         of the measured mode of largest sigma, dashed, and of lambda*, dotted), (b) c and phi_b
   figS7_c_lambda.png     c lambda against q_s
 and prints a table and the weighted linear fits (slope, intercept, the wind where the line crosses
 zero, chi2) of lambda, c and q_s/phi_b against u*/u_th, and of c lambda = kappa q_s through 0.
@@ -176,6 +177,7 @@ def main():
         ax1.errorbar(np.array(xf) + 0.05, yf, yerr=ef, fmt="s", mfc="none", color=BLUE, capsize=3,
                      label="lambda* of the fit (scaled errors)")
     draw_line(ax1, fits["lambda (mode of max sigma)"], x, color=BLUE, ls="--", lw=0.8)
+    draw_line(ax1, fits["lambda* (fit)"], x, color=BLUE, ls=":", lw=1.2)
     ax1.set_xlabel("u* / u_th")
     ax1.set_ylabel("lambda [d]", color=BLUE)
     ax1.set_xlim(left=0)
