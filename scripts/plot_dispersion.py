@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 COLOURS = ["#d62728", "#2ca02c", "#1f77b4", "#9467bd", "#ff7f0e"]
 
 
-def roughness_floor(run_h5, m, lx, t0):
+def roughness_floor(h, m, lx, t0):
     """The noise floor the bed's own roughness sets on a sine bed's sigma and c (docs/ripples.md).
 
     The roughness that builds up in the bed during the run has a part in the mode's own Fourier
@@ -44,19 +44,18 @@ def roughness_floor(run_h5, m, lx, t0):
     it, m - 1 and m + 1 (those that exist: the nearest wavelengths, where the roughness is most like
     the mode's own): the rms of the change of their coefficients between t0 and the end. For m = 1
     that is mode 2, also the sine's second harmonic, which a bed growing out of the sine shape
-    feeds: then the floor is an upper bound. Returns (sigma floor, c floor), or None without bed
-    profiles."""
-    with h5py.File(run_h5, "r") as h:
-        if "bed_elevation/Z" not in h:
-            return None
-        t = h["bed_elevation/time"][:]
-        i0 = int(np.searchsorted(t, t0 - 1e-9))
-        if i0 >= len(t) - 1:
-            return None
-        Z = h["bed_elevation/Z"]
-        n = Z.shape[1]
-        z0, z1 = np.fft.rfft(Z[i0]) * 2 / n, np.fft.rfft(Z[len(t) - 1]) * 2 / n
-        amp = h["bed_analysis/mode_amplitude"][i0:]
+    feeds: then the floor is an upper bound. h: the run's open run.h5. Returns (sigma floor,
+    c floor), or None without bed profiles."""
+    if "bed_elevation/Z" not in h:
+        return None
+    t = h["bed_elevation/time"][:]
+    i0 = int(np.searchsorted(t, t0 - 1e-9))
+    if i0 >= len(t) - 1:
+        return None
+    Z = h["bed_elevation/Z"]
+    n = Z.shape[1]
+    z0, z1 = np.fft.rfft(Z[i0]) * 2 / n, np.fft.rfft(Z[len(t) - 1]) * 2 / n
+    amp = h["bed_analysis/mode_amplitude"][i0:]
     near = [j for j in (m - 1, m + 1) if 1 <= j < n // 2]
     if not near:
         return None
@@ -88,9 +87,9 @@ def load(path):
             s = h["diagnostics/summary"]
             split = {k: s["split"][k][()] for k in s["split"]} if "split" in s else {}
             g = h["bed_analysis/summary/growth_rate"][()] if "bed_analysis/summary/growth_rate" in h else [np.nan, np.nan]
-        m = c["bed"]["wavenumber_mode"]
+            m = c["bed"]["wavenumber_mode"]
+            floor = roughness_floor(h, m, c["domain"]["lx"], c["output"]["average_start"])
         w = c["wind"]
-        floor = roughness_floor(os.path.join(run, "run.h5"), m, c["domain"]["lx"], c["output"]["average_start"])
         runs.append({"k": 2 * math.pi * m / c["domain"]["lx"], "split": split, "u_star": w["u_star"], "sigma": g[0],
                      "u_th": w["u_threshold"], "ratio": w.get("u_star_over_threshold", 0.0), "floor": floor})
     if not runs:

@@ -83,6 +83,13 @@ struct DispersionRuns {
   std::vector<GrowthPoint> sigma, speed;
   std::vector<real> er, q;
   std::size_t count = 0;
+  void append(const DispersionRuns& o) {
+    sigma.insert(sigma.end(), o.sigma.begin(), o.sigma.end());
+    speed.insert(speed.end(), o.speed.begin(), o.speed.end());
+    er.insert(er.end(), o.er.begin(), o.er.end());
+    q.insert(q.end(), o.q.begin(), o.q.end());
+    count += o.count;
+  }
 };
 
 void add_dispersion_run(const Config& c, const std::filesystem::path& run_dir, const TransportSummary& summary,
@@ -186,37 +193,29 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
     seen.push_back(canon);
     with_runs.push_back(add_dispersion_folder(w, wind, others));
   }
-  int code = 0;
-  if (fit_only) {
-    // Nothing runs: the fit of the runs already finished (a sweep still going, or stopped).
-    if (!std::filesystem::is_directory(dir))
-      throw ConfigError(fmt::format("dispersion: --fit-only: {} is not a folder of runs", dir));
-    std::size_t done = 0;
-    for (const SweepRow& row : read_sweep_results(plan)) done += row.finished ? 1 : 0;
+  // Nothing runs with --fit-only: the fit of the runs already finished (a sweep still going, or stopped).
+  if (fit_only && !std::filesystem::is_directory(dir))
+    throw ConfigError(fmt::format("dispersion: --fit-only: {} is not a folder of runs", dir));
+  const int code = fit_only ? 0 : report(run_sweep(plan, self_executable(argv0)), dir);
+  DispersionRuns m;
+  std::size_t done = 0;
+  for (const SweepRow& row : read_sweep_results(plan)) {
+    if (!row.finished) continue;
+    ++done;
+    add_dispersion_run(row.run->config, std::filesystem::path(dir) / row.run->name, row.summary, m);
+  }
+  if (fit_only)
     fmt::print("dispersion --fit-only: {} of the {} runs of {} are finished; nothing is run\n", done, plan.runs.size(),
                dir);
-  } else {
-    code = report(run_sweep(plan, self_executable(argv0)), dir);
-  }
-  DispersionRuns m;
-  for (const SweepRow& row : read_sweep_results(plan))
-    if (row.finished) add_dispersion_run(row.run->config, std::filesystem::path(dir) / row.run->name, row.summary, m);
   const std::size_t own = m.count;
-  m.sigma.insert(m.sigma.end(), others.sigma.begin(), others.sigma.end());
-  m.speed.insert(m.speed.end(), others.speed.begin(), others.speed.end());
-  m.er.insert(m.er.end(), others.er.begin(), others.er.end());
-  m.q.insert(m.q.end(), others.q.begin(), others.q.end());
-  const std::vector<real>& er = m.er;
-  const std::vector<real>& q = m.q;
-  const std::vector<GrowthPoint>& runs = m.sigma;
-  const std::vector<GrowthPoint>& run_speeds = m.speed;
-  if (er.empty()) throw std::runtime_error("dispersion: no run measured an erosion rate and a flux");
-  const std::vector<GrowthPoint> pts = combine_realisations(runs), speeds = combine_realisations(run_speeds);
+  m.append(others);
+  if (m.er.empty()) throw std::runtime_error("dispersion: no run measured an erosion rate and a flux");
+  const std::vector<GrowthPoint> pts = combine_realisations(m.sigma), speeds = combine_realisations(m.speed);
   if (pts.size() < 3)
     throw std::runtime_error(fmt::format("dispersion: {} wavenumbers measured ({} runs here, {} from --with), the fit "
                                          "needs at least 3",
                                          pts.size(), own, others.count));
-  const MeanError phib = mean_with_error(er), qs = mean_with_error(q);
+  const MeanError phib = mean_with_error(m.er), qs = mean_with_error(m.q);
   const DispersionFit fit = fit_dispersion(pts, phib, qs);
   const std::string path = (std::filesystem::path(dir) / "dispersion.toml").string();
   std::string text_out = dispersion_toml(fit, pts, phib, qs, speeds);
