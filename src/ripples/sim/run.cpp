@@ -360,7 +360,9 @@ class Driver {
                    "speed {:.3g} +- {:.2g} (phase) and {:.3g} +- {:.2g} (space-time) sqrt(g d)\n", b.mode, b.wavelength,
                    cfg_.output.average_start, b.growth_rate.mean, b.growth_rate.error, b.speed_phase.mean,
                    b.speed_phase.error, b.speed_spacetime.mean, b.speed_spacetime.error);
-      if (b.mode > 0 && std::min(b.growth_rate.n, b.speed_phase.n) < 20)
+      // (growth_rate.n = 0: no growth rate was fitted, a mode's amplitude reached 0: no warning for it)
+      const std::size_t fewest = b.growth_rate.n > 0 ? std::min(b.growth_rate.n, b.speed_phase.n) : b.speed_phase.n;
+      if (b.mode > 0 && fewest < 20)
         fmt::print(stderr, "[bed] the fits had {} and {} independent samples (the residuals stay correlated over many "
                    "profiles): their errors are uncertain and rather too small; run longer, or on several beds "
                    "(ripples dispersion --seeds)\n", b.growth_rate.n, b.speed_phase.n);
