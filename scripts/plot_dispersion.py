@@ -7,8 +7,9 @@ one or more `ripples dispersion` folders, one per wind (docs/ripples.md). Run wi
 Each DIR holds dispersion.toml (written by `ripples dispersion`) and the sine-bed runs of the sweep
 (and the runs of the folders it names in [with], from `ripples dispersion --with`).
 Writes into FIGDIR (default the first DIR):
-  fig3a_dispersion.png   sigma(k) of every mode with its error (with --seeds, each bed's too) and, as
-                         a wide pale bar, the floor the bed's roughness sets on it (roughness_floor), the fit
+  fig3a_dispersion.png   sigma(k) of every mode with its fits' own error (with --seeds, each bed's too)
+                         and, as a wide pale bar, its error all told, with the floor the beds'
+                         roughness sets on it (roughness_floor in bed_analysis.hpp), the fit
                          sigma = a phi_b k - b q_s k^2,
                          the most unstable k* (when the fit has a maximum) and, when the folder was
                          made with --flat-bed, the k of the pattern that emerged from a flat bed
@@ -33,43 +34,12 @@ import numpy as np  # noqa: E402
 COLOURS = ["#d62728", "#2ca02c", "#1f77b4", "#9467bd", "#ff7f0e"]
 
 
-def roughness_floor(h, m, lx, t0):
-    """The noise floor the bed's own roughness sets on a sine bed's sigma and c (docs/ripples.md).
-
-    The roughness that builds up in the bed during the run has a part in the mode's own Fourier
-    coefficient, which no fit of one run can tell from the mode: if it changes by a complex delta
-    over the fit's time T, it moves log |Z^| and the phase by ~delta / (sqrt(2) A) each, A the mode's
-    amplitude, a slow random walk whose least-squares slope scatters by sqrt(6/5) of that over T:
-    0.77 delta / (A T) on sigma and 0.77 delta / (A k T) on c. delta is taken from the modes beside
-    it, m - 1 and m + 1 (those that exist: the nearest wavelengths, where the roughness is most like
-    the mode's own): the rms of the change of their coefficients between t0 and the end. For m = 1
-    that is mode 2, also the sine's second harmonic, which a bed growing out of the sine shape
-    feeds: then the floor is an upper bound. h: the run's open run.h5. Returns (sigma floor,
-    c floor), or None without bed profiles."""
-    if "bed_elevation/Z" not in h:
-        return None
-    t = h["bed_elevation/time"][:]
-    i0 = int(np.searchsorted(t, t0 - 1e-9))
-    if i0 >= len(t) - 1:
-        return None
-    Z = h["bed_elevation/Z"]
-    n = Z.shape[1]
-    z0, z1 = np.fft.rfft(Z[i0]) * 2 / n, np.fft.rfft(Z[len(t) - 1]) * 2 / n
-    amp = h["bed_analysis/mode_amplitude"][i0:]
-    near = [j for j in (m - 1, m + 1) if 1 <= j < n // 2]
-    if not near:
-        return None
-    delta = math.sqrt(np.mean([abs(z1[j] - z0[j]) ** 2 for j in near]))
-    T, A, k = t[-1] - t[i0], float(np.mean(amp)), 2 * math.pi * m / lx
-    return 0.77 * delta / (A * T), 0.77 * delta / (A * k * T)
-
-
-def point_floor(d, k):
-    """The roughness floor of a point of dispersion.toml: its runs' (at that k) rms over sqrt(n)."""
-    f = [r["floor"] for r in d["runs"] if r["floor"] is not None and math.isclose(r["k"], k, rel_tol=1e-9)]
-    if not f:
-        return math.nan, math.nan
-    return tuple(math.sqrt(np.mean(np.square(v)) / len(f)) for v in zip(*f))
+def parts(p, key):
+    """The (fit, roughness floor) parts of a point's error in dispersion.toml (`ripples dispersion`
+    writes them beside it; each adds in quadrature to the error), or (error, nan) for a file from
+    before 2026-12-20 (refit it with `ripples dispersion ... --fit-only`)."""
+    e = p.get(key, [math.nan, math.nan])[1]
+    return tuple(p.get(key + "_parts", [e, math.nan]))
 
 
 def load(path):
@@ -88,10 +58,9 @@ def load(path):
             split = {k: s["split"][k][()] for k in s["split"]} if "split" in s else {}
             g = h["bed_analysis/summary/growth_rate"][()] if "bed_analysis/summary/growth_rate" in h else [np.nan, np.nan]
             m = c["bed"]["wavenumber_mode"]
-            floor = roughness_floor(h, m, c["domain"]["lx"], c["output"]["average_start"])
         w = c["wind"]
         runs.append({"k": 2 * math.pi * m / c["domain"]["lx"], "split": split, "u_star": w["u_star"], "sigma": g[0],
-                     "u_th": w["u_threshold"], "ratio": w.get("u_star_over_threshold", 0.0), "floor": floor})
+                     "u_th": w["u_threshold"], "ratio": w.get("u_star_over_threshold", 0.0)})
     if not runs:
         raise SystemExit(f"{path}: no finished runs")
     runs.sort(key=lambda r: r["k"])  # the folders are numbered in --modes order, the lines go by k
@@ -132,10 +101,10 @@ def main():
         k = np.array([p["k"] for p in d["point"]])
         s = np.array([p["sigma"][0] for p in d["point"]])
         e = np.array([p["sigma"][1] for p in d["point"]])
-        floor = np.array([point_floor(d, kp)[0] for kp in k])
-        ax.errorbar(k, s, floor, fmt="none", color=col, alpha=0.25, lw=7,
-                    label="± the bed's roughness floor" if col == COLOURS[0] else None)
-        ax.errorbar(k, s, e, fmt="o", color=col, capsize=3, label=d["label"])
+        fit = np.array([parts(p, "sigma")[0] for p in d["point"]])
+        ax.errorbar(k, s, e, fmt="none", color=col, alpha=0.25, lw=7,
+                    label="± all told: the fits' and the beds' roughness floor" if col == COLOURS[0] else None)
+        ax.errorbar(k, s, fit, fmt="o", color=col, capsize=3, label=f"{d['label']} (± the fits' own)")
         if any(p.get("realisations", 1) > 1 for p in d["point"]):  # each bed's own growth rate
             ax.plot([r["k"] for r in d["runs"]], [r["sigma"] for r in d["runs"]], "x", color=col, ms=5, alpha=0.6,
                     label="each bed (the point: their mean)")
@@ -149,10 +118,10 @@ def main():
               f"a = {d['a'][0]:.3g} ± {d['a'][1]:.2g}, b = {d['b'][0]:.3g} ± {d['b'][1]:.2g}, "
               f"chi2 = {d['chi2']:.3g} for {d['dof']} dof")
         for kp, sp, ep, p in zip(k, s, e, d["point"]):
-            fs, fc = point_floor(d, kp)
             c = p.get("speed", [math.nan, math.nan])
-            print(f"  k = {kp:.5f} (lambda = {2 * math.pi / kp:.1f} d): sigma = {sp:.3e} ± {ep:.1e} (roughness floor "
-                  f"± {fs:.1e}), c = {c[0]:.3e} ± {c[1]:.1e} (floor ± {fc:.1e})")
+            (gf, gr), (cf, cr) = parts(p, "sigma"), parts(p, "speed")
+            print(f"  k = {kp:.5f} (lambda = {2 * math.pi / kp:.1f} d): sigma = {sp:.3e} ± {ep:.1e} (fit ± {gf:.1e}, "
+                  f"roughness floor ± {gr:.1e}), c = {c[0]:.3e} ± {c[1]:.1e} (fit ± {cf:.1e}, floor ± {cr:.1e})")
         if d.get("has_maximum", True):
             ks, eks = d["k_max"]
             ax.axvspan(ks - eks, ks + eks, color=col, alpha=0.12, lw=0)

@@ -110,9 +110,24 @@ void add_dispersion_run(const Config& c, const std::filesystem::path& run_dir, c
   }
   const MeanError g = growth_rate(tw, aw);
   const real k = 2 * std::numbers::pi / (c.domain.lx / c.bed.wavenumber_mode);
-  out.sigma.push_back({k, g.mean, g.error});
   const MeanError v = phase_speed(tw, pw, k);  // the mode's speed, from its phase drift
-  out.speed.push_back({k, v.mean, v.error});
+  // The floor the bed's roughness sets on both (roughness_floor): from the profiles at the fit's
+  // first and last samples, as the run's own summary; it adds to the fits' errors in quadrature.
+  const std::vector<real> tz = h5::read_vector<real>(f, "/bed_elevation/time");
+  std::size_t i0 = 0;
+  while (i0 < tz.size() && tz[i0] + 1e-9 < tw.front()) ++i0;
+  RoughnessFloor fl{0, 0};
+  if (i0 + 1 < tz.size()) {
+    const std::vector<std::vector<real>> z0 = h5::read_rows(f, "/bed_elevation/Z", i0, 1),
+                                         z1 = h5::read_rows(f, "/bed_elevation/Z", tz.size() - 1, 1);
+    real mean_amp = 0;
+    for (real a_i : aw) mean_amp += a_i / static_cast<real>(aw.size());
+    fl = roughness_floor(z0[0], z1[0], static_cast<std::size_t>(c.bed.wavenumber_mode), mean_amp,
+                         tw.back() - tw.front(), c.domain.lx);
+    if (!std::isfinite(fl.sigma)) fl = {0, 0};
+  }
+  out.sigma.push_back(with_floor(k, g, fl.sigma));
+  out.speed.push_back(with_floor(k, v, fl.speed));
   if (std::isfinite(summary.erosion_rate) && summary.erosion_rate_error > 0) {
     out.er.push_back(summary.erosion_rate);
     out.q.push_back(summary.q_s);
@@ -251,8 +266,12 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
   std::ofstream(path) << text_out;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const GrowthPoint& p = pts[i];
-    fmt::print("  k = {:.5f} 1/d (lambda = {:.1f} d): sigma = {:.4g} +- {:.2g} sqrt(g/d), c = {:.3g} +- {:.2g} sqrt(g d){}\n",
-               p.k, 2 * std::numbers::pi / p.k, p.sigma, p.sigma_error, speeds[i].sigma, speeds[i].sigma_error,
+    const GrowthPoint& v = speeds[i];
+    auto parts = [](const GrowthPoint& q) {
+      return q.floor > 0 ? fmt::format(" (fit {:.2g}, roughness floor {:.2g})", q.fit_error, q.floor) : std::string();
+    };
+    fmt::print("  k = {:.5f} 1/d (lambda = {:.1f} d): sigma = {:.4g} +- {:.2g}{} sqrt(g/d), c = {:.3g} +- {:.2g}{} sqrt(g d){}\n",
+               p.k, 2 * std::numbers::pi / p.k, p.sigma, p.sigma_error, parts(p), v.sigma, v.sigma_error, parts(v),
                p.realisations > 1 ? fmt::format(" ({} realisations)", p.realisations) : std::string());
   }
   const std::string most = fit.has_maximum ? fmt::format("most unstable wavelength {:.1f} +- {:.1f} d", fit.lambda_max.mean,

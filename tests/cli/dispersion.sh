@@ -23,24 +23,44 @@ assert len(pts) == 3, pts
 for m, p in zip([1, 2, 3], pts):
     assert math.isclose(p["k"], 2 * math.pi * m / 60, rel_tol=1e-9), p
     # Two beds a mode (--seeds 2 3: runs 2(m-1) and 2(m-1)+1): each run's own summary holds the fit
-    # of its recorded amplitudes (same binary); the point is their mean, with the larger of their
-    # scatter and their own errors (the error is written to 6 digits).
-    ge, ce = [], []
+    # of its recorded amplitudes (same binary) and the floor its roughness sets; the point is their
+    # mean, with the larger of their scatter and their own errors, each the fit's and the floor in
+    # quadrature (the errors are written to 6 digits).
+    ge, ce, fl = [], [], []
     for i, seed in enumerate([2, 3]):
         run = f"{w}/d/{2 * (m - 1) + i:03d}_wavenumber_mode={m}_seed={seed}"
-        ge.append(h5py.File(f"{run}/run.h5", "r")["bed_analysis/summary/growth_rate"][:])
-        ce.append(h5py.File(f"{run}/run.h5", "r")["bed_analysis/summary/speed_phase"][:])
-        assert tomllib.load(open(f"{run}/config.toml", "rb"))["bed"]["seed"] == seed
+        h = h5py.File(f"{run}/run.h5", "r")
+        ge.append(h["bed_analysis/summary/growth_rate"][:])
+        ce.append(h["bed_analysis/summary/speed_phase"][:])
+        fl.append(h["bed_analysis/summary/roughness_floor"][:])
+        cfg = tomllib.load(open(f"{run}/config.toml", "rb"))
+        assert cfg["bed"]["seed"] == seed
+        # The floor, recomputed here from the profiles (numpy's FFT): 0.77 times the rms change of
+        # modes m -+ 1 (amplitude-normalised) from the fit's first profile to the last, over the
+        # mean amplitude of the mode and the fit's duration; over k for the speed.
+        t = h["bed_elevation/time"][:]
+        i0 = int(np.searchsorted(t, cfg["output"]["average_start"] - 1e-9))
+        Z = h["bed_elevation/Z"]
+        n = Z.shape[1]
+        dz = (np.fft.rfft(Z[len(t) - 1]) - np.fft.rfft(Z[i0])) * 2 / n
+        near = [j for j in (m - 1, m + 1) if 1 <= j < n // 2]
+        delta = math.sqrt(np.mean([abs(dz[j]) ** 2 for j in near]))
+        A = float(np.mean(h["bed_analysis/mode_amplitude"][i0:]))
+        fs = math.sqrt(3 / 5) * delta / (A * (t[-1] - t[i0]))
+        assert math.isclose(fl[-1][0], fs, rel_tol=1e-9) and math.isclose(fl[-1][1], fs * 60 / (2 * math.pi * m), rel_tol=1e-9), (fl[-1], fs)
+    fl = np.array(fl)
+    def combined(v, floor, key):
+        mean = v[:, 0].mean()
+        tot = np.hypot(v[:, 1], floor)
+        err = math.sqrt(max(v[:, 0].var(ddof=1), (tot ** 2).mean()) / 2)
+        assert math.isclose(p[key][0], mean, rel_tol=1e-6, abs_tol=1e-12) and math.isclose(p[key][1], err, rel_tol=1e-5), (key, p, v)
+        parts = p[key + "_parts"]
+        assert math.isclose(parts[0], math.sqrt((v[:, 1] ** 2).mean() / 2), rel_tol=1e-5), (key, parts)
+        assert math.isclose(parts[1], math.sqrt((floor ** 2).mean() / 2), rel_tol=1e-5), (key, parts)
     # The speed beside it: the runs' own phase-drift speeds, combined the same way.
-    c = np.array(ce)
-    cerr = math.sqrt(max(c[:, 0].var(ddof=1), (c[:, 1] ** 2).mean()) / 2)
-    assert math.isclose(p["speed"][0], c[:, 0].mean(), rel_tol=1e-6, abs_tol=1e-12), (p, c)
-    assert math.isclose(p["speed"][1], cerr, rel_tol=1e-5), (p, c)
-    g = np.array(ge)
-    mean = g[:, 0].mean()
-    err = math.sqrt(max(g[:, 0].var(ddof=1), (g[:, 1] ** 2).mean()) / 2)
+    combined(np.array(ce), fl[:, 1], "speed")
     assert p["realisations"] == 2, p
-    assert math.isclose(p["sigma"][0], mean, rel_tol=1e-6, abs_tol=1e-12) and math.isclose(p["sigma"][1], err, rel_tol=1e-5), (p, g)
+    combined(np.array(ge), fl[:, 0], "sigma")
 for key in ["a", "b", "k_max", "lambda_max", "erosion_rate", "q_s"]:
     assert len(d[key]) == 2 and all(math.isfinite(v) for v in d[key]) and d[key][1] >= 0, (key, d[key])
 assert d["has_maximum"] == (d["a"][0] > 0 and d["b"][0] > 0), d

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <cstdio>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -432,6 +435,28 @@ TEST(Dispersion, RealisationsCombineIntoOneGrowthRateEachWithTheirScatter) {
   EXPECT_DOUBLE_EQ(p[2].sigma_error, 2e-4);
 }
 
+TEST(Dispersion, ARunsRoughnessFloorAddsToItsFitErrorInQuadrature) {
+  // One bed: fit error 3e-5 and floor 4e-5 make 5e-5; a floor not known (NaN) counts as 0. Two beds
+  // of equal sigma at k = 0.2, fit errors 3e-5 and 4e-5, floors 4e-5 and 3e-5: each 5e-5 all told,
+  // so the point's error is 5e-5 / sqrt(2), its parts the rms over sqrt(2) of each (sqrt(12.5) e-5 /
+  // sqrt(2) = 2.5e-5 both), which add up to it in quadrature.
+  const GrowthPoint one = with_floor(0.1, {2e-4, 3e-5, 100}, 4e-5);
+  EXPECT_DOUBLE_EQ(one.sigma, 2e-4);
+  EXPECT_NEAR(one.sigma_error, 5e-5, 1e-18);
+  EXPECT_DOUBLE_EQ(one.fit_error, 3e-5);
+  EXPECT_DOUBLE_EQ(one.floor, 4e-5);
+  const GrowthPoint unknown = with_floor(0.1, {2e-4, 3e-5, 100}, std::numeric_limits<real>::quiet_NaN());
+  EXPECT_DOUBLE_EQ(unknown.sigma_error, 3e-5);
+  EXPECT_EQ(unknown.floor, 0);
+  const std::vector<GrowthPoint> runs = {with_floor(0.2, {1e-4, 3e-5, 100}, 4e-5), with_floor(0.2, {1e-4, 4e-5, 100}, 3e-5)};
+  const std::vector<GrowthPoint> p = combine_realisations(runs);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NEAR(p[0].sigma_error, 5e-5 / std::sqrt(2.0), 1e-18);
+  EXPECT_NEAR(p[0].fit_error, 2.5e-5, 1e-18);
+  EXPECT_NEAR(p[0].floor, 2.5e-5, 1e-18);
+  EXPECT_NEAR(std::hypot(p[0].fit_error, p[0].floor), p[0].sigma_error, 1e-18);
+}
+
 TEST(BedAnalysis, SlopeErrorsOfSlowlyDecorrelatingSamplesAreFlagged) {
   // A run's bed mode: log |Z^| and the phase decorrelate over 50-200 samples of a 1000-sample
   // record (docs/ripples.md). Here AR(1) noise with tau = 100 samples (rho = 99/101), 1000
@@ -462,4 +487,102 @@ TEST(BedAnalysis, SlopeErrorsOfSlowlyDecorrelatingSamplesAreFlagged) {
   EXPECT_LT(std::sqrt(pull_c), 1.7);
   EXPECT_LT(n_g, 25);
   EXPECT_LT(n_c, 25);
+}
+
+namespace {
+// A profile of n columns over length L from amplitude-normalised mode coefficients c[m] (Z = sum
+// of Re(c[m] exp(i k_m x)), x at the column centres): fourier_modes gives c[m] / 2 back.
+std::vector<real> profile_of(const std::vector<std::complex<real>>& c, std::size_t n, real L) {
+  std::vector<real> z(n, 0);
+  for (std::size_t j = 0; j < n; ++j) {
+    const real x = (static_cast<real>(j) + 0.5) * L / static_cast<real>(n);
+    for (std::size_t m = 1; m < c.size(); ++m) z[j] += std::real(c[m] * std::polar(real(1), 2 * kPi * m * x / L));
+  }
+  return z;
+}
+}  // namespace
+
+TEST(BedAnalysis, RoughnessFloorIsTheClosedFormOfItsNeighbourModesChange) {
+  // Mode 3 of amplitude 2 in 64 columns over 400 d; between the two profiles modes 2 and 4 change by
+  // 0.3 and 0.4 i (and mode 3 itself, which must not count): delta = sqrt((0.09 + 0.16) / 2), and
+  // the floor is sqrt(3/5) delta / (A T) on sigma, that over k = 2 pi 3 / 400 on c. Exact up to
+  // the transform's rounding.
+  const std::size_t n = 64;
+  const real L = 400, A = 2, T = 800;
+  std::vector<std::complex<real>> c0(n / 2, 0), c1;
+  c0[3] = A;
+  c0[2] = {0.1, -0.2};
+  c1 = c0;
+  c1[2] += 0.3;
+  c1[4] += std::complex<real>(0, 0.4);
+  c1[3] *= 1.5;
+  const RoughnessFloor f = roughness_floor(profile_of(c0, n, L), profile_of(c1, n, L), 3, A, T, L);
+  const real expect = std::sqrt(real(3) / 5) * std::sqrt((0.09 + 0.16) / 2) / (A * T);
+  EXPECT_NEAR(f.sigma, expect, 1e-12);
+  EXPECT_NEAR(f.speed, expect / (2 * kPi * 3 / L), 1e-10);
+  // m = 1: mode 2 alone (0.3); the mode below Nyquist: m - 1 alone.
+  EXPECT_NEAR(roughness_floor(profile_of(c0, n, L), profile_of(c1, n, L), 1, A, T, L).sigma,
+              std::sqrt(real(3) / 5) * 0.3 / (A * T), 1e-12);
+  std::vector<std::complex<real>> d0(n / 2, 0), d1(n / 2, 0);
+  d1[30] = 0.5;
+  EXPECT_NEAR(roughness_floor(profile_of(d0, n, L), profile_of(d1, n, L), 31, A, T, L).sigma,
+              std::sqrt(real(3) / 5) * 0.5 / (A * T), 1e-12);
+  // Nothing to tell it from: NaN, not 0.
+  EXPECT_TRUE(std::isnan(roughness_floor(profile_of(c0, n, L), profile_of(c1, n, L), 3, 0, T, L).sigma));
+  EXPECT_TRUE(std::isnan(roughness_floor(profile_of(c0, n, L), profile_of(c1, n, L), 3, A, 0, L).sigma));
+  EXPECT_TRUE(std::isnan(roughness_floor(std::vector<real>(4, 0), std::vector<real>(4, 0), 1, A, T, L).sigma));
+  EXPECT_THROW(roughness_floor(std::vector<real>(4, 0), std::vector<real>(6, 0), 1, A, T, L), std::invalid_argument);
+}
+
+TEST(BedAnalysis, RoughnessFloorAccountsForTheScatterOfOneBedsGrowthRate) {
+  // The model the floor stands for: a sine bed's mode (A = 2 d, sigma = 2e-4) on a bed whose
+  // roughness random-walks in every mode alike (each mode's coefficient a complex random walk of
+  // spread s = 0.15 d over the fit's T = 1000 samples, from an offset of that size), with a fast
+  // noise of 0.01 d on top. The roughness in the mode's own coefficient moves its growth rate by
+  // ~0.77 s / (A T) = 6e-5, which no fit of the one series can see. Over 400 beds, the rms of
+  // (estimate - truth) is compared with the rms of the reported errors: the fits' own errors alone
+  // must understate it (ratio above 1.5: measured 3.0), and with the floor (from modes m +- 1 of
+  // the first and last profiles) in quadrature they must match it within 0.75 .. 1.33 (measured
+  // 0.87; 0.91 over 3000 draws, 0.97 with sigma = 0: the floor takes the mean amplitude, while the
+  // mode's growth by 22 % over the fit dilutes the later roughness, so it errs on the safe side.
+  // 400 draws: the rms's own sampling error is ~4 %; the floor from 4 numbers a bed scatters by
+  // ~35 %, which averages out of the rms of the errors).
+  std::mt19937_64 rng(21);
+  std::normal_distribution<real> e(0, 1);
+  const std::size_t n = 64, m = 5, samples = 1000;
+  const real L = 400, A = 2, sigma = 2e-4, s = 0.15, fast = 0.01;
+  const real step = s / std::sqrt(2 * static_cast<real>(samples));  // per component per sample
+  real err2 = 0, fit2 = 0, tot2 = 0;
+  const int draws = 400;
+  for (int d = 0; d < draws; ++d) {
+    std::vector<std::complex<real>> rough(n / 2, 0);
+    for (auto& r : rough) r = {s / std::sqrt(real(2)) * e(rng), s / std::sqrt(real(2)) * e(rng)};
+    rough[0] = 0;
+    std::vector<real> t, amp;
+    std::vector<std::complex<real>> first, last;
+    for (std::size_t i = 0; i < samples; ++i) {
+      for (std::size_t j = 1; j < n / 2; ++j) rough[j] += std::complex<real>(step * e(rng), step * e(rng));
+      t.push_back(static_cast<real>(i));
+      const std::complex<real> cm = A * std::exp(sigma * t.back()) + rough[m] + std::complex<real>(fast * e(rng), fast * e(rng));
+      amp.push_back(std::abs(cm));
+      if (i == 0 || i + 1 == samples) {
+        std::vector<std::complex<real>> c = rough;
+        c[m] = cm;
+        (i == 0 ? first : last) = c;
+      }
+    }
+    const MeanError g = growth_rate(t, amp);
+    real mean_amp = 0;
+    for (real a : amp) mean_amp += a / static_cast<real>(amp.size());
+    const RoughnessFloor f = roughness_floor(profile_of(first, n, L), profile_of(last, n, L), m, mean_amp,
+                                             t.back() - t.front(), L);
+    err2 += (g.mean - sigma) * (g.mean - sigma) / draws;
+    fit2 += g.error * g.error / draws;
+    tot2 += (g.error * g.error + f.sigma * f.sigma) / draws;
+  }
+  std::printf("one bed's growth rate: scatter %.3g, fit errors %.3g (ratio %.3g), with the floor %.3g (ratio %.3g)\n",
+              std::sqrt(err2), std::sqrt(fit2), std::sqrt(err2 / fit2), std::sqrt(tot2), std::sqrt(err2 / tot2));
+  EXPECT_GT(std::sqrt(err2 / fit2), 1.5);
+  EXPECT_GT(std::sqrt(err2 / tot2), 0.75);
+  EXPECT_LT(std::sqrt(err2 / tot2), 1.33);
 }

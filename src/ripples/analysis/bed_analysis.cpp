@@ -315,4 +315,23 @@ MeanError growth_rate(std::span<const real> t, std::span<const real> amplitude) 
   return {f.b, e.error, e.independent};
 }
 
+RoughnessFloor roughness_floor(std::span<const real> z_start, std::span<const real> z_end, std::size_t m,
+                               real amplitude, real duration, real length) {
+  if (z_start.size() != z_end.size()) throw std::invalid_argument("roughness_floor: profiles of different sizes");
+  const std::vector<std::complex<real>> a = fourier_modes(z_start), b = fourier_modes(z_end);
+  const std::size_t top = mode_end(a.size(), z_start.size());
+  real sum = 0;
+  int near = 0;
+  for (std::size_t j : {m - 1, m + 1}) {
+    if (m == 0 || j < 1 || j >= top) continue;
+    sum += 4 * std::norm(b[j] - a[j]);
+    ++near;
+  }
+  const real nan = std::numeric_limits<real>::quiet_NaN();
+  if (near == 0 || !(amplitude > 0) || !(duration > 0)) return {nan, nan};
+  const real delta = std::sqrt(sum / near);
+  const real s = std::sqrt(real(3) / 5) * delta / (amplitude * duration);
+  return {s, s * length / (kTwoPi * static_cast<real>(m))};
+}
+
 }  // namespace ripples

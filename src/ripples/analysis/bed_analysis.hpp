@@ -97,4 +97,23 @@ MeanError spacetime_speed(std::span<const real> t, std::span<const std::vector<r
 // for phase_speed) and n the independent samples.
 MeanError growth_rate(std::span<const real> t, std::span<const real> amplitude);
 
+// The noise floor that the bed's own roughness sets on a sine bed's growth rate and speed. The
+// roughness that builds up during a run has a part in the mode's own Fourier coefficient, which no
+// fit of one run can tell from the mode: if it changes by a complex delta over the fit's time T, it
+// moves log |Z^| and the phase by ~|delta| / (sqrt(2) A) each (A the mode's amplitude), a slow random
+// walk whose least-squares slope scatters by sqrt(6/5) of its final spread over T: sqrt(3/5) delta /
+// (A T) = 0.77 delta / (A T) on sigma and that over k on c. delta is estimated from the modes beside
+// it, m - 1 and m + 1 (those in 1 .. N/2 - 1: the nearest wavelengths, whose roughness is most like
+// the mode's own), as the rms of the change of their amplitude-normalised coefficients (2 Z^) from
+// z_start to z_end. For m = 1 that is mode 2 alone, also the sine's second harmonic, which a bed
+// growing out of the sine shape feeds: then the floor is an upper bound. It is a random error of one
+// bed (another bed roughens otherwise) and adds in quadrature to the fit's own; the floors of n beds
+// average as 1/sqrt(n). NaN (both) when no neighbour mode exists or amplitude or duration is not > 0.
+struct RoughnessFloor {
+  real sigma = 0;  // [1/time]
+  real speed = 0;  // [length/time]
+};
+RoughnessFloor roughness_floor(std::span<const real> z_start, std::span<const real> z_end, std::size_t m,
+                               real amplitude, real duration, real length);
+
 }  // namespace ripples

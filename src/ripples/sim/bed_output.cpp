@@ -78,6 +78,12 @@ BedSummary BedRecorder::finish(real from) {
   bool positive = true;
   for (real v : a) positive = positive && v > 0;
   if (positive) s.growth_rate = growth_rate(t, a);
+  if (cfg_.bed.shape == BedShape::sine) {
+    real mean_amp = 0;
+    for (real v : a) mean_amp += v / static_cast<real>(a.size());
+    s.floor = roughness_floor(z_[i0], z_.back(), s.mode, mean_amp, t.back() - t.front(), L);
+    out_.write_array("/bed_analysis/summary/roughness_floor", std::vector<real>{s.floor.sigma, s.floor.speed});
+  }
   out_.write_array("/bed_analysis/summary/followed_mode", std::vector<real>{static_cast<real>(s.mode), s.wavelength});
   if (cfg_.bed.shape != BedShape::sine) {
     // A flat bed's running series hold each sample's dominant mode: the followed one's here.

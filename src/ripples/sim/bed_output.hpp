@@ -15,6 +15,8 @@
 // /bed_analysis/summary/{mode_amplitude, mode_phase} (T).
 #pragma once
 
+#include <limits>
+
 #include <vector>
 
 #include "ripples/analysis/bed_analysis.hpp"
@@ -35,6 +37,9 @@ struct BedSummary {
   // A flat bed's followed mode against the roughness around it (mode_significance); trials = 0
   // on a sine bed.
   ModeSignificance emergence;
+  // A sine bed's: the floor its roughness sets on growth_rate and speed_phase (roughness_floor;
+  // NaN when not known, and on a flat bed).
+  RoughnessFloor floor{std::numeric_limits<real>::quiet_NaN(), std::numeric_limits<real>::quiet_NaN()};
 };
 
 class BedRecorder {

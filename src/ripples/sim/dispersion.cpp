@@ -8,23 +8,33 @@
 
 namespace ripples {
 
+GrowthPoint with_floor(real k, MeanError fit, real floor) {
+  const real f = std::isfinite(floor) ? std::fabs(floor) : 0;
+  return {k, fit.mean, std::hypot(fit.error, f), 1, fit.error, f};
+}
+
 std::vector<GrowthPoint> combine_realisations(std::span<const GrowthPoint> runs) {
   std::vector<GrowthPoint> out;
   std::vector<bool> used(runs.size(), false);
   for (std::size_t i = 0; i < runs.size(); ++i) {
     if (used[i]) continue;
-    std::vector<real> s, e;
+    std::vector<const GrowthPoint*> same;
     for (std::size_t j = i; j < runs.size(); ++j)
       if (!used[j] && std::fabs(runs[j].k - runs[i].k) <= 1e-12 * std::fabs(runs[i].k)) {
         used[j] = true;
-        s.push_back(runs[j].sigma);
-        e.push_back(runs[j].sigma_error);
+        same.push_back(&runs[j]);
       }
-    const auto n = static_cast<real>(s.size());
-    real mean = 0, var = 0, e2 = 0;
-    for (std::size_t j = 0; j < s.size(); ++j) mean += s[j] / n, e2 += e[j] * e[j] / n;
-    for (real v : s) var += s.size() > 1 ? (v - mean) * (v - mean) / (n - 1) : 0;
-    out.push_back({runs[i].k, mean, std::sqrt(std::fmax(var, e2) / n), s.size()});
+    const auto n = static_cast<real>(same.size());
+    real mean = 0, var = 0, e2 = 0, fit2 = 0, floor2 = 0;
+    for (const GrowthPoint* p : same) {
+      mean += p->sigma / n;
+      e2 += p->sigma_error * p->sigma_error / n;
+      fit2 += p->fit_error * p->fit_error / n;
+      floor2 += p->floor * p->floor / n;
+    }
+    for (const GrowthPoint* p : same) var += same.size() > 1 ? (p->sigma - mean) * (p->sigma - mean) / (n - 1) : 0;
+    out.push_back({runs[i].k, mean, std::sqrt(std::fmax(var, e2) / n), same.size(), std::sqrt(fit2 / n),
+                   std::sqrt(floor2 / n)});
   }
   return out;
 }
@@ -67,7 +77,9 @@ std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoin
   if (!speeds.empty() && speeds.size() != points.size())
     throw std::invalid_argument("dispersion_toml: one speed per point, or none");
   std::string t = "# Dispersion relation sigma = a phi_b k - b q_s k^2 (`ripples dispersion`, docs/ripples.md):\n"
-                  "# values with their standard errors; k in 1/d, sigma in sqrt(g/d), lambda in d.\n";
+                  "# values with their standard errors; k in 1/d, sigma in sqrt(g/d), lambda in d. A point's error\n"
+                  "# holds its runs' fit errors and the floor the beds' roughness sets (roughness_floor) in\n"
+                  "# quadrature; sigma_parts and speed_parts are those two parts.\n";
   auto pair = [&](const char* n, MeanError m) { t += fmt::format("{} = [{:.10g}, {:.6g}]\n", n, m.mean, m.error); };
   pair("a", fit.a);
   pair("b", fit.b);
@@ -89,7 +101,12 @@ std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoin
     const GrowthPoint& p = points[i];
     t += fmt::format("\n[[point]]\nk = {:.10g}\nsigma = [{:.10g}, {:.6g}]\nrealisations = {}\n", p.k, p.sigma,
                      p.sigma_error, p.realisations);
-    if (!speeds.empty()) t += fmt::format("speed = [{:.10g}, {:.6g}]\n", speeds[i].sigma, speeds[i].sigma_error);
+    if (p.floor > 0) t += fmt::format("sigma_parts = [{:.6g}, {:.6g}]\n", p.fit_error, p.floor);
+    if (!speeds.empty()) {
+      const GrowthPoint& v = speeds[i];
+      t += fmt::format("speed = [{:.10g}, {:.6g}]\n", v.sigma, v.sigma_error);
+      if (v.floor > 0) t += fmt::format("speed_parts = [{:.6g}, {:.6g}]\n", v.fit_error, v.floor);
+    }
   }
   return t;
 }

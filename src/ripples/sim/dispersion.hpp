@@ -17,15 +17,22 @@ namespace ripples {
 
 struct GrowthPoint {
   real k = 0;                        // [1/d]
-  real sigma = 0, sigma_error = 0;   // [sqrt(g/d)]
+  real sigma = 0, sigma_error = 0;   // [sqrt(g/d)]; the error all told
   std::size_t realisations = 1;      // runs (beds) behind sigma
+  // The error's two parts, in quadrature: the fit's own (of one series, growth_rate) and the floor
+  // the bed's roughness sets (roughness_floor). 0 and 0: sigma_error is all the fit's.
+  real fit_error = 0, floor = 0;
 };
+// One run's point: the fit's error and the roughness floor in quadrature (a floor that is not
+// finite counts as 0).
+GrowthPoint with_floor(real k, MeanError fit, real floor);
 
 // One growth rate per wavenumber from several realisations (runs from different beds) of each:
 // the mean of their sigma, with the larger of two errors: the realisations' scatter (sample
-// standard deviation / sqrt(n)) and the runs' own errors (their rms / sqrt(n)). With n = 1 the
-// run's own error. The scatter of a few realisations is itself uncertain (n = 2: one degree of
-// freedom), which is why the runs' errors bound it from below.
+// standard deviation / sqrt(n)) and the runs' own errors (their rms / sqrt(n): each run's fit
+// error and roughness floor in quadrature). With n = 1 the run's own error. The scatter of a few
+// realisations is itself uncertain (n = 2: one degree of freedom), which is why the runs' errors
+// bound it from below. The parts (fit_error, floor) are the runs' rms / sqrt(n) each.
 std::vector<GrowthPoint> combine_realisations(std::span<const GrowthPoint> runs);
 
 struct DispersionFit {
@@ -36,9 +43,9 @@ struct DispersionFit {
   bool has_maximum = false;
   real chi2 = 0;
   std::size_t dof = 0;
-  // sqrt(chi2 / dof) when above 1, else 1: each growth rate's error is its own run's fit's, and a
-  // chi2 well above its dof says the points scatter more than that (runs from different beds
-  // differ by more than one run's error); the errors times this allow for it.
+  // sqrt(chi2 / dof) when above 1, else 1: a chi2 well above its dof says the points scatter more
+  // than their errors (the runs' fits and roughness floors) allow, or that sigma(k) is not of this
+  // form over the points' range; the errors times this allow for the first.
   real error_scale = 1;
 };
 
@@ -47,6 +54,7 @@ DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError eros
 
 // speeds (optional, one per point, same order; GrowthPoint's sigma fields holding c and its
 // error): each mode's propagation speed from its phase drift, written beside its growth rate.
+// Each point's error parts (fit_error, floor) are written beside it when it has a floor.
 std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoint> points, MeanError erosion_rate,
                             MeanError q_s, std::span<const GrowthPoint> speeds = {});
 

@@ -360,6 +360,10 @@ class Driver {
                    "speed {:.3g} +- {:.2g} (phase) and {:.3g} +- {:.2g} (space-time) sqrt(g d)\n", b.mode, b.wavelength,
                    cfg_.output.average_start, b.growth_rate.mean, b.growth_rate.error, b.speed_phase.mean,
                    b.speed_phase.error, b.speed_spacetime.mean, b.speed_spacetime.error);
+      if (b.mode > 0 && std::isfinite(b.floor.sigma))
+        fmt::print(stderr, "[bed] the bed's roughness sets a floor of +- {:.2g} sqrt(g/d) on the growth rate and +- "
+                   "{:.2g} sqrt(g d) on the speed (from modes {} +- 1; one bed cannot tell its mode from its roughness "
+                   "better: ripples dispersion --seeds)\n", b.floor.sigma, b.floor.speed, b.mode);
       // (growth_rate.n = 0: no growth rate was fitted, a mode's amplitude reached 0: no warning for it)
       const std::size_t fewest = b.growth_rate.n > 0 ? std::min(b.growth_rate.n, b.speed_phase.n) : b.speed_phase.n;
       if (b.mode > 0 && fewest < 20)
