@@ -14,9 +14,11 @@ For each DIR (dispersion.toml and its runs) it takes:
 Writes into FIGDIR (default the first DIR):
   fig2_wind_scaling.png  (a) lambda against u*/u_th with q_s/phi_b on a second axis (lines: the fits
                          of the measured mode of largest sigma, dashed, and of lambda*, dotted), (b) c and phi_b
-  figS7_c_lambda.png     c lambda against q_s
+  figS7_c_lambda.png     c lambda against q_s, of every mode of every folder (c with its error all told,
+                         the roughness floor in it, so that the speeds at the floor weigh little)
 and prints a table and the weighted linear fits (slope, intercept, the wind where the line crosses
-zero, chi2) of lambda, c and q_s/phi_b against u*/u_th, and of c lambda = kappa q_s through 0.
+zero, chi2) of lambda, c and q_s/phi_b against u*/u_th, and of c lambda = kappa q_s through 0 (per
+wind and over all).
 A fit of n points has n - 2 degrees of freedom (n - 1 through 0): with three winds, one.
 """
 import argparse
@@ -72,6 +74,10 @@ def load(path):
         r["c"], r["c_err"] = pts[i]["speed"]
     else:
         r["c"], r["c_err"] = math.nan, math.nan
+    # Fig. S7 from every sine bed's mode: c lambda with lambda = 2 pi / k exact, its error that of c
+    # (the fit's and the roughness floor's: speeds at the floor weigh little)
+    r["s7"] = [(2 * math.pi / p["k"] * p["speed"][0], 2 * math.pi / p["k"] * p["speed"][1], 2 * math.pi / p["k"])
+               for p in pts if "speed" in p]
     return r
 
 
@@ -161,12 +167,17 @@ def main():
     print("linear fits against u*/u_th (weighted):")
     for n, f in fits.items():
         report(n, f, "u*/u_th")
-    cl = [r["c"] * r["lam_mode"] for r in rs]
-    cl_err = [abs(r["c"] * r["lam_mode"]) * math.hypot(r["c_err"] / r["c"] if r["c"] else math.inf,
-                                                       e / r["lam_mode"]) for r, e in zip(rs, lam_mode_err)]
-    s7 = line_fit([r["q_s"] for r in rs], cl, cl_err, through_zero=True)
-    print("Fig. S7:")
-    report("c lambda", s7, "q_s")
+    print("Fig. S7 (every mode of every wind: c lambda, its error with the roughness floor):")
+    for r in rs:
+        print(f"  {r['ratio']:g} u_th, q_s = {r['q_s']:.3g}: " + ", ".join(
+            f"{lam:.0f} d: {cl:.2f} +- {e:.2f}" for cl, e, lam in r["s7"]))
+        report(f"    c lambda at {r['ratio']:g} u_th", line_fit([r["q_s"]] * len(r["s7"]), [v[0] for v in r["s7"]],
+                                                           [v[1] for v in r["s7"]], through_zero=True), "q_s")
+    s7_q = [r["q_s"] for r in rs for _ in r["s7"]]
+    s7_y = [v[0] for r in rs for v in r["s7"]]
+    s7_e = [v[1] for r in rs for v in r["s7"]]
+    s7 = line_fit(s7_q, s7_y, s7_e, through_zero=True)
+    report("  all winds: c lambda", s7, "q_s")
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10.5, 4))
     ax1.errorbar(x, [r["lam_mode"] for r in rs], yerr=[[r["lam_mode"] - r["lam_mode_lo"] for r in rs],
@@ -198,19 +209,27 @@ def main():
     plt.close(fig)
     print("wrote", p)
 
-    fig, ax = plt.subplots(figsize=(4.5, 3.8))
-    ax.errorbar([r["q_s"] for r in rs], cl, yerr=cl_err, fmt="o", color=BLUE, capsize=3)
-    for r, y in zip(rs, cl):
-        ax.annotate(f"{r['ratio']:g} u_th", (r["q_s"], y), textcoords="offset points", xytext=(5, 5), fontsize=7)
+    fig, ax = plt.subplots(figsize=(5.2, 4.2))
+    for r in rs:
+        # the modes side by side in q_s (all at their wind's q_s), longest on the left
+        n = len(r["s7"])
+        order = sorted(range(n), key=lambda i: -r["s7"][i][2])
+        dx = [0.02 * max(rr["q_s"] for rr in rs) * (j - (n - 1) / 2) for j in range(n)]
+        for j, i in enumerate(order):
+            cl, e, lam = r["s7"][i]
+            ax.errorbar(r["q_s"] + dx[j], cl, yerr=e, fmt="o", color=BLUE, capsize=2, ms=3 + 4 * min(1, 3 * abs(cl) / max(e, 1e-30) / 6))
+            ax.annotate(f"{lam:.0f}", (r["q_s"] + dx[j], cl + e), textcoords="offset points", xytext=(-6, 2), fontsize=5)
+        ax.annotate(f"{r['ratio']:g} u_th", (r["q_s"], 0), textcoords="offset points", xytext=(-10, -14), fontsize=7)
     if s7 is not None:
         qs = np.linspace(0, max(r["q_s"] for r in rs) * 1.1, 20)
-        ax.plot(qs, s7[1] * qs, color=GREY, ls="--", lw=0.8, label=f"c lambda = {s7[1]:.2g} q_s")
+        ax.plot(qs, s7[1] * qs, color=GREY, ls="--", lw=0.8,
+                label=f"c lambda = ({s7[1]:.2g} ± {math.sqrt(s7[2][1, 1]):.1g}) q_s, χ² = {s7[3]:.3g} for {s7[4]}")
         ax.legend(fontsize=7)
     ax.set_xlabel("q_s [d sqrt(g d)]")
     ax.set_ylabel("c lambda [d sqrt(g d)]")
     ax.set_xlim(left=0)
     ax.axhline(0, color=GREY, lw=0.6)
-    ax.set_title("Fig. S7: c lambda against q_s", fontsize=9)
+    ax.set_title("Fig. S7: c lambda of each sine bed's mode (λ in d beside it; big: |c| > 2 errors)", fontsize=8)
     fig.tight_layout()
     p = os.path.join(out, "figS7_c_lambda.png")
     fig.savefig(p, dpi=150)
