@@ -121,7 +121,8 @@ def main():
             c = p.get("speed", [math.nan, math.nan])
             (gf, gr), (cf, cr) = parts(p, "sigma"), parts(p, "speed")
             print(f"  k = {kp:.5f} (lambda = {2 * math.pi / kp:.1f} d): sigma = {sp:.3e} ± {ep:.1e} (fit ± {gf:.1e}, "
-                  f"roughness floor ± {gr:.1e}), c = {c[0]:.3e} ± {c[1]:.1e} (fit ± {cf:.1e}, floor ± {cr:.1e})")
+                  f"roughness floor ± {gr:.1e}; pull {p.get('pull', math.nan):+.2g}), c = {c[0]:.3e} ± {c[1]:.1e} "
+                  f"(fit ± {cf:.1e}, floor ± {cr:.1e})")
         if d.get("has_maximum", True):
             ks, eks = d["k_max"]
             ax.axvspan(ks - eks, ks + eks, color=col, alpha=0.12, lw=0)

@@ -270,8 +270,9 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
     auto parts = [](const GrowthPoint& q) {
       return q.floor > 0 ? fmt::format(" (fit {:.2g}, roughness floor {:.2g})", q.fit_error, q.floor) : std::string();
     };
-    fmt::print("  k = {:.5f} 1/d (lambda = {:.1f} d): sigma = {:.4g} +- {:.2g}{} sqrt(g/d), c = {:.3g} +- {:.2g}{} sqrt(g d){}\n",
-               p.k, 2 * std::numbers::pi / p.k, p.sigma, p.sigma_error, parts(p), v.sigma, v.sigma_error, parts(v),
+    fmt::print("  k = {:.5f} 1/d (lambda = {:.1f} d): sigma = {:.4g} +- {:.2g}{} sqrt(g/d) (pull {:+.2g}), c = {:.3g} +- "
+               "{:.2g}{} sqrt(g d){}\n",
+               p.k, 2 * std::numbers::pi / p.k, p.sigma, p.sigma_error, parts(p), pull(fit, p), v.sigma, v.sigma_error, parts(v),
                p.realisations > 1 ? fmt::format(" ({} realisations)", p.realisations) : std::string());
   }
   const std::string most = fit.has_maximum ? fmt::format("most unstable wavelength {:.1f} +- {:.1f} d", fit.lambda_max.mean,

@@ -381,6 +381,10 @@ TEST(Dispersion, RecoversTheCoefficientsAndTheMostUnstableWavelength) {
     }
     const DispersionFit fit = fit_dispersion(pts, {pb, 0, 1}, {q, 0, 1});
     EXPECT_TRUE(fit.has_maximum);
+    // The pulls are the fit's residuals: their squares sum to its chi2.
+    real pull2 = 0;
+    for (const GrowthPoint& p : pts) pull2 += pull(fit, p) * pull(fit, p);
+    EXPECT_NEAR(pull2, fit.chi2, 1e-9 * std::fmax(1, fit.chi2));
     as.push_back(fit.a.mean), bs.push_back(fit.b.mean), ls.push_back(fit.lambda_max.mean);
     ea += fit.a.error / 2000, eb += fit.b.error / 2000, el += fit.lambda_max.error / 2000;
   }

@@ -54,6 +54,8 @@ DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError eros
   const LineFit f = fit_line(k, y, s);  // y = alpha + (-beta) k
   const real alpha = f.a, beta = -f.b;
   DispersionFit r;
+  r.alpha = alpha;
+  r.beta = beta;
   auto rel2 = [](MeanError m) { return (m.error / m.mean) * (m.error / m.mean); };
   r.a.mean = alpha / erosion_rate.mean;
   r.a.error = std::fabs(r.a.mean) * std::sqrt(f.var_a / (alpha * alpha) + rel2(erosion_rate));
@@ -79,7 +81,7 @@ std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoin
   std::string t = "# Dispersion relation sigma = a phi_b k - b q_s k^2 (`ripples dispersion`, docs/ripples.md):\n"
                   "# values with their standard errors; k in 1/d, sigma in sqrt(g/d), lambda in d. A point's error\n"
                   "# holds its runs' fit errors and the floor the beds' roughness sets (roughness_floor) in\n"
-                  "# quadrature; sigma_parts and speed_parts are those two parts.\n";
+                  "# quadrature; sigma_parts and speed_parts are those two parts; pull = (sigma - fit) / error.\n";
   auto pair = [&](const char* n, MeanError m) { t += fmt::format("{} = [{:.10g}, {:.6g}]\n", n, m.mean, m.error); };
   pair("a", fit.a);
   pair("b", fit.b);
@@ -102,6 +104,7 @@ std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoin
     t += fmt::format("\n[[point]]\nk = {:.10g}\nsigma = [{:.10g}, {:.6g}]\nrealisations = {}\n", p.k, p.sigma,
                      p.sigma_error, p.realisations);
     if (p.floor > 0) t += fmt::format("sigma_parts = [{:.6g}, {:.6g}]\n", p.fit_error, p.floor);
+    if (p.sigma_error > 0 && std::isfinite(p.sigma)) t += fmt::format("pull = {:.4g}\n", pull(fit, p));
     if (!speeds.empty()) {
       const GrowthPoint& v = speeds[i];
       t += fmt::format("speed = [{:.10g}, {:.6g}]\n", v.sigma, v.sigma_error);

@@ -37,6 +37,7 @@ std::vector<GrowthPoint> combine_realisations(std::span<const GrowthPoint> runs)
 
 struct DispersionFit {
   MeanError a, b;                    // dimensionless prefactors
+  real alpha = 0, beta = 0;          // a phi_b [sqrt(g d)] and b q_s [d sqrt(g d)]: sigma = alpha k - beta k^2
   MeanError k_max, lambda_max;       // most unstable wavenumber [1/d] and wavelength [d]
   // sigma has a maximum at k > 0 only when a phi_b > 0 (long waves grow) and b q_s > 0 (short
   // ones decay); otherwise k_max and lambda_max are the formula's values, which mean nothing.
@@ -49,12 +50,19 @@ struct DispersionFit {
   real error_scale = 1;
 };
 
+// The fitted sigma at k.
+inline real fitted_growth(const DispersionFit& f, real k) { return f.alpha * k - f.beta * k * k; }
+// A point's residual over its error, (sigma - fitted_growth) / sigma_error: the chi2 is the sum of
+// their squares over the points fitted; one far out says where sigma(k) is not of this form.
+inline real pull(const DispersionFit& f, const GrowthPoint& p) { return (p.sigma - fitted_growth(f, p.k)) / p.sigma_error; }
+
 // erosion_rate (phi_b) and q_s with their errors, which add to the errors of a and b.
 DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError erosion_rate, MeanError q_s);
 
 // speeds (optional, one per point, same order; GrowthPoint's sigma fields holding c and its
 // error): each mode's propagation speed from its phase drift, written beside its growth rate.
-// Each point's error parts (fit_error, floor) are written beside it when it has a floor.
+// Each point's error parts (fit_error, floor) are written beside it when it has a floor, and its
+// pull.
 std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoint> points, MeanError erosion_rate,
                             MeanError q_s, std::span<const GrowthPoint> speeds = {});
 
