@@ -14,8 +14,9 @@ For each DIR (dispersion.toml and its runs) it takes:
 Writes into FIGDIR (default the first DIR):
   fig2_wind_scaling.png  (a) lambda against u*/u_th with q_s/phi_b on a second axis (lines: the fits
                          of the measured mode of largest sigma, dashed, and of lambda*, dotted), (b) c and phi_b
-  figS7_c_lambda.png     c lambda against q_s, of every mode of every folder (c with its error all told,
-                         the roughness floor in it, so that the speeds at the floor weigh little)
+  figS7_c_lambda.png     (a) c lambda against q_s, of every mode of every folder (c with its error all
+                         told, the roughness floor in it, so that the speeds at the floor weigh little),
+                         (b) c lambda / q_s of each against its wavelength
 and prints a table and the weighted linear fits (slope, intercept, the wind where the line crosses
 zero, chi2) of lambda, c and q_s/phi_b against u*/u_th, and of c lambda = kappa q_s through 0 (per
 wind and over all).
@@ -209,28 +210,51 @@ def main():
     plt.close(fig)
     print("wrote", p)
 
-    fig, ax = plt.subplots(figsize=(5.2, 4.2))
-    for r in rs:
+    fig, (ax, axk) = plt.subplots(1, 2, figsize=(10, 4.2))
+    cols = ["#d62728", "#2ca02c", "#1f77b4", "#9467bd", "#ff7f0e"]
+    shown = []  # the points of |c| > 2 errors: the axes are scaled to them
+    for r, col in zip(rs, cols):
         # the modes side by side in q_s (all at their wind's q_s), longest on the left
         n = len(r["s7"])
         order = sorted(range(n), key=lambda i: -r["s7"][i][2])
-        dx = [0.02 * max(rr["q_s"] for rr in rs) * (j - (n - 1) / 2) for j in range(n)]
+        dx = [0.015 * max(rr["q_s"] for rr in rs) * (j - (n - 1) / 2) for j in range(n)]
         for j, i in enumerate(order):
             cl, e, lam = r["s7"][i]
-            ax.errorbar(r["q_s"] + dx[j], cl, yerr=e, fmt="o", color=BLUE, capsize=2, ms=3 + 4 * min(1, 3 * abs(cl) / max(e, 1e-30) / 6))
-            ax.annotate(f"{lam:.0f}", (r["q_s"] + dx[j], cl + e), textcoords="offset points", xytext=(-6, 2), fontsize=5)
-        ax.annotate(f"{r['ratio']:g} u_th", (r["q_s"], 0), textcoords="offset points", xytext=(-10, -14), fontsize=7)
+            big = abs(cl) > 2 * e
+            if big:
+                shown.append((cl - e, cl + e))
+            ax.errorbar(r["q_s"] + dx[j], cl, yerr=e, fmt="o" if big else ".", color=col, capsize=2, ms=6 if big else 3,
+                        label=f"{r['ratio']:g} u_th" if j == 0 else None)
+            ax.annotate(f"{lam:.0f}", (r["q_s"] + dx[j], cl), textcoords="offset points", xytext=(3, 3), fontsize=5)
+            axk.errorbar(lam, cl / r["q_s"], yerr=e / r["q_s"], fmt="o" if big else ".", color=col, capsize=2,
+                         ms=6 if big else 3, label=f"{r['ratio']:g} u_th" if j == 0 else None)
     if s7 is not None:
         qs = np.linspace(0, max(r["q_s"] for r in rs) * 1.1, 20)
-        ax.plot(qs, s7[1] * qs, color=GREY, ls="--", lw=0.8,
-                label=f"c lambda = ({s7[1]:.2g} ± {math.sqrt(s7[2][1, 1]):.1g}) q_s, χ² = {s7[3]:.3g} for {s7[4]}")
-        ax.legend(fontsize=7)
+        ek = math.sqrt(s7[2][1, 1])
+        lab = f"c lambda = ({s7[1]:.2g} ± {ek:.1g}) q_s, χ² = {s7[3]:.3g} for {s7[4]}"
+        ax.plot(qs, s7[1] * qs, color=GREY, ls="--", lw=0.8, label=lab)
+        axk.axhline(s7[1], color=GREY, ls="--", lw=0.8, label=lab)
+    if shown:
+        lo, hi = min(v[0] for v in shown), max(v[1] for v in shown)
+        pad = 0.15 * (hi - min(lo, 0))
+        ax.set_ylim(min(lo, 0) - pad, hi + pad)
+        klo = min(min(cl - e, 0) / r["q_s"] for r in rs for cl, e, _ in r["s7"] if abs(cl) > 2 * e)
+        khi = max((cl + e) / r["q_s"] for r in rs for cl, e, _ in r["s7"] if abs(cl) > 2 * e)
+        axk.set_ylim(klo - 0.15 * (khi - klo), khi + 0.15 * (khi - klo))
     ax.set_xlabel("q_s [d sqrt(g d)]")
     ax.set_ylabel("c lambda [d sqrt(g d)]")
     ax.set_xlim(left=0)
     ax.axhline(0, color=GREY, lw=0.6)
-    ax.set_title("Fig. S7: c lambda of each sine bed's mode (λ in d beside it; big: |c| > 2 errors)", fontsize=8)
-    fig.tight_layout()
+    ax.legend(fontsize=7)
+    ax.set_title("(a) c λ of each sine bed's mode (λ [d] beside it); large: |c| > 2 errors,\n"
+                 "to which the axes are scaled (the others, at the roughness floor, may leave them)", fontsize=8)
+    axk.set_xscale("log")
+    axk.set_xlabel("λ [d]")
+    axk.set_ylabel("c λ / q_s")
+    axk.axhline(0, color=GREY, lw=0.6)
+    axk.legend(fontsize=7)
+    axk.set_title("(b) c λ / q_s against the mode's wavelength", fontsize=8)
+    fig.tight_layout(w_pad=3)
     p = os.path.join(out, "figS7_c_lambda.png")
     fig.savefig(p, dpi=150)
     plt.close(fig)
