@@ -116,7 +116,7 @@ void add_dispersion_run(const Config& c, const std::filesystem::path& run_dir, c
   const std::vector<real> tz = h5::read_vector<real>(f, "/bed_elevation/time");
   std::size_t i0 = 0;
   while (i0 < tz.size() && tz[i0] + 1e-9 < tw.front()) ++i0;
-  RoughnessFloor fl{0, 0};
+  RoughnessFloor fl{0, 0};  // none without profiles (with_floor counts a NaN as 0 too)
   if (i0 + 1 < tz.size()) {
     const std::vector<std::vector<real>> z0 = h5::read_rows(f, "/bed_elevation/Z", i0, 1),
                                          z1 = h5::read_rows(f, "/bed_elevation/Z", tz.size() - 1, 1);
@@ -124,7 +124,6 @@ void add_dispersion_run(const Config& c, const std::filesystem::path& run_dir, c
     for (real a_i : aw) mean_amp += a_i / static_cast<real>(aw.size());
     fl = roughness_floor(z0[0], z1[0], static_cast<std::size_t>(c.bed.wavenumber_mode), mean_amp,
                          tw.back() - tw.front(), c.domain.lx);
-    if (!std::isfinite(fl.sigma)) fl = {0, 0};
   }
   out.sigma.push_back(with_floor(k, g, fl.sigma));
   out.speed.push_back(with_floor(k, v, fl.speed));

@@ -12,11 +12,11 @@
 // the shifts between successive profiles, and the growth rate sigma of m_f. m_f is the sine bed's
 // mode (bed.shape = "sine"), else the mode that emerged (emerged_mode: the largest power of
 // Z - Z(t0) over the last tenth of the profiles), whose series over every sample are then
-// /bed_analysis/summary/{mode_amplitude, mode_phase} (T).
+// /bed_analysis/summary/{mode_amplitude, mode_phase} (T). A sine bed's summary also holds
+// roughness_floor (sigma, c): the floor the bed's roughness sets on both (roughness_floor).
 #pragma once
 
 #include <limits>
-
 #include <vector>
 
 #include "ripples/analysis/bed_analysis.hpp"
