@@ -18,8 +18,8 @@ Writes into FIGDIR (default the first DIR):
                          told, the roughness floor in it, so that the speeds at the floor weigh little),
                          (b) c lambda / q_s of each against its wavelength
 and prints a table and the weighted linear fits (slope, intercept, the wind where the line crosses
-zero, chi2) of lambda, c and q_s/phi_b against u*/u_th, and of c lambda = kappa q_s through 0 (per
-wind and over all).
+zero, chi2) of lambda, c and q_s/phi_b against u*/u_th, of lambda* = K q_s/phi_b through 0, and of
+c lambda = kappa q_s through 0 (per wind and over all).
 A fit of n points has n - 2 degrees of freedom (n - 1 through 0): with three winds, one.
 """
 import argparse
@@ -168,6 +168,10 @@ def main():
     print("linear fits against u*/u_th (weighted):")
     for n, f in fits.items():
         report(n, f, "u*/u_th")
+    # the paper's lambda ~ q_s/phi_b: lambda* = K q_s/phi_b through 0 (lambda*'s errors; q_s/phi_b's are
+    # a few per cent beside them)
+    lam_L = [(r["L"], r["lam_fit"], r["lam_fit_err"]) for r in rs if r["has_maximum"]]
+    report("lambda* (fit)", line_fit(*zip(*lam_L), through_zero=True) if lam_L else None, "q_s/phi_b")
     print("Fig. S7 (every mode of every wind: c lambda, its error with the roughness floor):")
     for r in rs:
         print(f"  {r['ratio']:g} u_th, q_s = {r['q_s']:.3g}: " + ", ".join(
