@@ -11,7 +11,8 @@ Writes into FIGDIR (default the first DIR):
                          and, as a wide pale bar, its error all told, with the floor the beds'
                          roughness sets on it (roughness_floor in bed_analysis.hpp), the fit
                          sigma = a phi_b k - b q_s k^2,
-                         the most unstable k* (when the fit has a maximum) and, when the folder was
+                         the most unstable k* (when the fit has a maximum), the other form
+                         sigma = A k^2 - B k^4 (dotted, with both chi2) and, when the folder was
                          made with --flat-bed, the k of the pattern that emerged from a flat bed
   fig3b_contributions.png  the growth rate split into the grains in reptation and in saltation
                          (erosion minus deposition of each population at the bed level, projected on
@@ -40,6 +41,20 @@ def parts(p, key):
     before 2026-12-20 (refit it with `ripples dispersion ... --fit-only`)."""
     e = p.get(key, [math.nan, math.nan])[1]
     return tuple(p.get(key + "_parts", [e, math.nan]))
+
+
+def k2_k4_fit(k, s, e):
+    """The weighted straight line sigma/k^2 = A - B k^2 through the points (errors e/k^2): the
+    dispersion relation of the models before the paper, whose destabilising term is of order k^2,
+    beside the paper's a phi_b k - b q_s k^2, to tell from the chi2 which form the points follow.
+    Returns (A, B, chi2, dof), or None with fewer than 3 usable points."""
+    ok = np.isfinite(s) & (e > 0) & (k > 0)
+    if ok.sum() < 3:
+        return None
+    x, y, w = k[ok] ** 2, s[ok] / k[ok] ** 2, (k[ok] ** 2 / e[ok]) ** 2
+    M = np.vstack([np.ones_like(x), -x]).T
+    A, B = np.linalg.solve(M.T @ (M * w[:, None]), M.T @ (w * y))
+    return float(A), float(B), float(np.sum(w * (y - M @ [A, B]) ** 2)), int(ok.sum()) - 2
 
 
 def load(path):
@@ -80,7 +95,7 @@ def finish(fig, ax, ylabel, title, path):
     ax.set_ylabel(ylabel)
     ax.set_xlim(left=0)
     ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
@@ -96,12 +111,14 @@ def main():
     os.makedirs(out, exist_ok=True)
     data = [load(p) for p in a.dirs]
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = plt.subplots(figsize=(10, 4.6))
+    lo, hi = 0.0, 0.0  # the points' range, to which the axes are scaled (the lines may leave it)
     for d, col in zip(data, COLOURS):
         k = np.array([p["k"] for p in d["point"]])
         s = np.array([p["sigma"][0] for p in d["point"]])
         e = np.array([p["sigma"][1] for p in d["point"]])
         fit = np.array([parts(p, "sigma")[0] for p in d["point"]])
+        lo, hi = min(lo, float(np.min(s - e))), max(hi, float(np.max(s + e)))
         ax.errorbar(k, s, e, fmt="none", color=col, alpha=0.25, lw=7,
                     label="± all told: the fits' and the beds' roughness floor" if col == COLOURS[0] else None)
         ax.errorbar(k, s, fit, fmt="o", color=col, capsize=3, label=f"{d['label']} (± the fits' own)")
@@ -117,6 +134,15 @@ def main():
         print(f"{d['label']}: phi_b = {pb:.4g} ± {d['erosion_rate'][1]:.2g}, q_s = {q:.4g} ± {d['q_s'][1]:.2g}, "
               f"a = {d['a'][0]:.3g} ± {d['a'][1]:.2g}, b = {d['b'][0]:.3g} ± {d['b'][1]:.2g}, "
               f"chi2 = {d['chi2']:.3g} for {d['dof']} dof")
+        alt = k2_k4_fit(k, s, e)
+        if alt is not None:
+            A, B, chi2, dof = alt
+            ax.plot(kk, A * kk ** 2 - B * kk ** 4, ":", color=col, lw=1,
+                    label=f"σ = A k² − B k⁴ (χ² = {chi2:.3g} for {dof}; the paper's form: {d['chi2']:.3g})")
+            km = math.sqrt(A / (2 * B)) if A > 0 and B > 0 else math.nan
+            print(f"  the other form, sigma = A k^2 - B k^4 (both terms of higher order, as the models before the "
+                  f"paper's): A = {A:.3g}, B = {B:.3g}, chi2 = {chi2:.3g} for {dof} dof, most unstable "
+                  f"{2 * math.pi / km if km > 0 else math.nan:.0f} d")
         for kp, sp, ep, p in zip(k, s, e, d["point"]):
             c = p.get("speed", [math.nan, math.nan])
             (gf, gr), (cf, cr) = parts(p, "sigma"), parts(p, "speed")
@@ -138,10 +164,11 @@ def main():
             lo, hi = fb["wavelength_range"]
             print(f"  flat bed: mode {fb['mode']} emerged, lambda = {fb['wavelength']:.1f} d ({lo:.1f} .. {hi:.1f}), "
                   f"amplitude {fb['amplitude']:.3g} d over t = {fb['time'][0]:.0f} .. {fb['time'][1]:.0f}")
+    ax.set_ylim(lo - 0.08 * (hi - lo), hi + 0.08 * (hi - lo))
     finish(fig, ax, "σ  [(g/d)^1/2]", "Dispersion relation: dashed k* of the fit, dotted the flat bed's pattern",
            os.path.join(out, "fig3a_dispersion.png"))
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = plt.subplots(figsize=(10, 4.6))
     for d, col in zip(data, COLOURS):
         rows = [(r["k"], r["split"]) for r in d["runs"] if "sigma_reptation" in r["split"]]
         if not rows:
