@@ -12,7 +12,8 @@ Writes into FIGDIR (default the first DIR):
                          roughness sets on it (roughness_floor in bed_analysis.hpp), the fit
                          sigma = a phi_b k - b q_s k^2,
                          the most unstable k* (when the fit has a maximum), the other form
-                         sigma = A k^2 - B k^4 (dotted, with both chi2) and, when the folder was
+                         sigma = A k^2 - B k^4 (dispersion.toml's [k2_k4], dotted, with both chi2)
+                         and, when the folder was
                          made with --flat-bed, the k of the pattern that emerged from a flat bed
   fig3b_contributions.png  the growth rate split into the grains in reptation and in saltation
                          (erosion minus deposition of each population at the bed level, projected on
@@ -41,20 +42,6 @@ def parts(p, key):
     before 2026-12-20 (refit it with `ripples dispersion ... --fit-only`)."""
     e = p.get(key, [math.nan, math.nan])[1]
     return tuple(p.get(key + "_parts", [e, math.nan]))
-
-
-def k2_k4_fit(k, s, e):
-    """The weighted straight line sigma/k^2 = A - B k^2 through the points (errors e/k^2): the
-    dispersion relation of the models before the paper, whose destabilising term is of order k^2,
-    beside the paper's a phi_b k - b q_s k^2, to tell from the chi2 which form the points follow.
-    Returns (A, B, chi2, dof), or None with fewer than 3 usable points."""
-    ok = np.isfinite(s) & (e > 0) & (k > 0)
-    if ok.sum() < 3:
-        return None
-    x, y, w = k[ok] ** 2, s[ok] / k[ok] ** 2, (k[ok] ** 2 / e[ok]) ** 2
-    M = np.vstack([np.ones_like(x), -x]).T
-    A, B = np.linalg.solve(M.T @ (M * w[:, None]), M.T @ (w * y))
-    return float(A), float(B), float(np.sum(w * (y - M @ [A, B]) ** 2)), int(ok.sum()) - 2
 
 
 def load(path):
@@ -134,15 +121,15 @@ def main():
         print(f"{d['label']}: phi_b = {pb:.4g} ± {d['erosion_rate'][1]:.2g}, q_s = {q:.4g} ± {d['q_s'][1]:.2g}, "
               f"a = {d['a'][0]:.3g} ± {d['a'][1]:.2g}, b = {d['b'][0]:.3g} ± {d['b'][1]:.2g}, "
               f"chi2 = {d['chi2']:.3g} for {d['dof']} dof")
-        alt = k2_k4_fit(k, s, e)
-        if alt is not None:
-            A, B, chi2, dof = alt
+        if "k2_k4" in d:  # the other form (`ripples dispersion` since 2026-12-20)
+            o = d["k2_k4"]
+            A, B = o["A"][0], o["B"][0]
             ax.plot(kk, A * kk ** 2 - B * kk ** 4, ":", color=col, lw=1,
-                    label=f"σ = A k² − B k⁴ (χ² = {chi2:.3g} for {dof}; the paper's form: {d['chi2']:.3g})")
-            km = math.sqrt(A / (2 * B)) if A > 0 and B > 0 else math.nan
-            print(f"  the other form, sigma = A k^2 - B k^4 (both terms of higher order, as the models before the "
-                  f"paper's): A = {A:.3g}, B = {B:.3g}, chi2 = {chi2:.3g} for {dof} dof, most unstable "
-                  f"{2 * math.pi / km if km > 0 else math.nan:.0f} d")
+                    label=f"σ = A k² − B k⁴ (χ² = {o['chi2']:.3g} for {o['dof']}; the paper's form: {d['chi2']:.3g})")
+            print(f"  the other form, sigma = A k^2 - B k^4 (the destabilising term of order k^2, as in the models "
+                  f"before the paper): A = {A:.3g} ± {o['A'][1]:.2g}, B = {B:.3g} ± {o['B'][1]:.2g}, chi2 = "
+                  f"{o['chi2']:.3g} for {o['dof']} dof, most unstable {o['lambda_max'][0]:.0f} ± {o['lambda_max'][1]:.0f} d"
+                  + ("" if o["has_maximum"] else " (no maximum)"))
         for kp, sp, ep, p in zip(k, s, e, d["point"]):
             c = p.get("speed", [math.nan, math.nan])
             (gf, gr), (cf, cr) = parts(p, "sigma"), parts(p, "speed")

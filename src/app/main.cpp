@@ -231,8 +231,9 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
                                          pts.size(), own, others.count));
   const MeanError phib = mean_with_error(m.er), qs = mean_with_error(m.q);
   const DispersionFit fit = fit_dispersion(pts, phib, qs);
+  const K2K4Fit other = fit_k2_k4(pts);
   const std::string path = (std::filesystem::path(dir) / "dispersion.toml").string();
-  std::string text_out = dispersion_toml(fit, pts, phib, qs, speeds);
+  std::string text_out = dispersion_toml(fit, pts, phib, qs, speeds, &other);
   if (!with.empty()) {
     // Paths relative to this folder, so that the folders can be moved together.
     text_out += "\n# Runs of other folders at the same wind fitted with this folder's (--with): each folder\n"
@@ -286,6 +287,11 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
                "b = {:.3g} +- {:.2g}, lambda* = {:.1f} +- {:.1f} d\n",
                sc, fit.a.mean, fit.a.error * sc, fit.b.mean, fit.b.error * sc, fit.lambda_max.mean, fit.lambda_max.error * sc);
   }
+  fmt::print("the other form, sigma = A k^2 - B k^4: chi2 = {:.3g} for {} dof (the paper's: {:.3g}), {}\n", other.chi2,
+             other.dof, fit.chi2,
+             other.has_maximum ? fmt::format("most unstable wavelength {:.1f} +- {:.1f} d", other.lambda_max.mean,
+                                             other.lambda_max.error)
+                               : std::string("no maximum"));
   if (em)
     fmt::print("flat bed {}: mode {} emerged (wavelength {:.1f} d, amplitude {:.3g} d, t = {:.0f} .. {:.0f}; {:.3g} times "
                "the power around it, false-alarm probability {:.2g}{}); {}\n",

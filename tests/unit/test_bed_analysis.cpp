@@ -362,6 +362,16 @@ TEST(BedAnalysis, SpaceTimeSpeedErrorMatchesTheScatter) {
 
 #include "ripples/sim/dispersion.hpp"
 
+namespace {
+// The mean and the sample standard deviation of v.
+std::pair<real, real> mean_and_sd(const std::vector<real>& v) {
+  real m = 0, s = 0;
+  for (real x : v) m += x / static_cast<real>(v.size());
+  for (real x : v) s += (x - m) * (x - m) / static_cast<real>(v.size() - 1);
+  return {m, std::sqrt(s)};
+}
+}  // namespace
+
 TEST(Dispersion, RecoversTheCoefficientsAndTheMostUnstableWavelength) {
   // sigma = a phi_b k - b q_s k^2 with a = 1.2, b = 0.8, phi_b = 0.05, q_s = 2: k* = a phi_b /
   // (2 b q_s) = 0.01875 (lambda* = 335 d). Growth rates at 8 k with errors 5 % of the peak rate;
@@ -388,21 +398,73 @@ TEST(Dispersion, RecoversTheCoefficientsAndTheMostUnstableWavelength) {
     as.push_back(fit.a.mean), bs.push_back(fit.b.mean), ls.push_back(fit.lambda_max.mean);
     ea += fit.a.error / 2000, eb += fit.b.error / 2000, el += fit.lambda_max.error / 2000;
   }
-  auto stats = [](const std::vector<real>& v) {
-    real m = 0, s = 0;
-    for (real x : v) m += x / v.size();
-    for (real x : v) s += (x - m) * (x - m) / (v.size() - 1);
-    return std::pair{m, std::sqrt(s)};
-  };
-  const auto [ma, sa] = stats(as);
-  const auto [mb, sb] = stats(bs);
-  const auto [ml, sl] = stats(ls);
+  const auto [ma, sa] = mean_and_sd(as);
+  const auto [mb, sb] = mean_and_sd(bs);
+  const auto [ml, sl] = mean_and_sd(ls);
   EXPECT_NEAR(ma, a, 0.02 * a);
   EXPECT_NEAR(mb, b, 0.02 * b);
   EXPECT_NEAR(ml, 2 * kPi / ks, 0.02 * 2 * kPi / ks);
   EXPECT_NEAR(sa / ea, 1, 0.1);
   EXPECT_NEAR(sb / eb, 1, 0.1);
   EXPECT_NEAR(sl / el, 1, 0.1);
+}
+
+TEST(Dispersion, TheOtherFormRecoversItsCoefficientsAndTheChi2TellTheFormsApart) {
+  // sigma = A k^2 - B k^4 with A = 0.5, B = 200: k* = sqrt(A / 2B) = 0.0354 (lambda* = 178 d). The
+  // same 8 k (0.3 .. 1.7 k*) and noise (errors 2 % of the peak rate) as above, 2000 draws: A, B and
+  // lambda* within 2 % and their scatter matching the reported errors to 10 %; each fit's mean chi2
+  // within 10 % of its dof (6) on its own form's points. On the paper's form's points (same peak
+  // and k*) the other form's mean chi2 is many times the dof, and the paper's on these: the chi2
+  // tell the forms apart (measured 230 and 800 times the dof at this noise; bounded at 5 times. At
+  // the sine beds' noise, errors of half the peak rate, the difference is 1/625 of that: there the
+  // chi2 differ by a few, docs/ripples.md).
+  std::mt19937_64 rng(19);
+  std::normal_distribution<real> e(0, 1);
+  const real A = 0.5, B = 200, ks = std::sqrt(A / (2 * B)), smax = A * A / (4 * B);
+  // the paper's form with the same k* and peak: alpha k - beta k^2, alpha = 2 smax / k*, beta = smax / k*^2
+  const real alpha = 2 * smax / ks, beta = smax / (ks * ks);
+  std::vector<real> as, bs, ls;
+  real ea = 0, eb = 0, el = 0, chi_own = 0, chi_paper_own = 0, chi_cross = 0, chi_paper_cross = 0;
+  const int draws = 2000;
+  for (int rep = 0; rep < draws; ++rep) {
+    std::vector<GrowthPoint> own, paper;
+    for (real f : {0.3, 0.5, 0.7, 0.9, 1.1, 1.3, 1.5, 1.7}) {
+      const real k = f * ks, err = 0.02 * smax;
+      own.push_back({k, A * k * k - B * k * k * k * k + err * e(rng), err});
+      paper.push_back({k, alpha * k - beta * k * k + err * e(rng), err});
+    }
+    const K2K4Fit fit = fit_k2_k4(own);
+    EXPECT_TRUE(fit.has_maximum);
+    as.push_back(fit.A.mean), bs.push_back(fit.B.mean), ls.push_back(fit.lambda_max.mean);
+    ea += fit.A.error / draws, eb += fit.B.error / draws, el += fit.lambda_max.error / draws;
+    chi_own += fit.chi2 / draws;
+    chi_paper_cross += fit_dispersion(own, {1, 0, 1}, {1, 0, 1}).chi2 / draws;
+    chi_cross += fit_k2_k4(paper).chi2 / draws;
+    chi_paper_own += fit_dispersion(paper, {1, 0, 1}, {1, 0, 1}).chi2 / draws;
+  }
+  const auto [ma, sa] = mean_and_sd(as);
+  const auto [mb, sb] = mean_and_sd(bs);
+  const auto [ml, sl] = mean_and_sd(ls);
+  std::printf("k^2 - k^4 points: its chi2 %.3g, the paper's form's %.3g; the paper's points: its %.3g, the other's %.3g "
+              "(dof 6)\n", chi_own, chi_paper_cross, chi_paper_own, chi_cross);
+  EXPECT_NEAR(ma, A, 0.02 * A);
+  EXPECT_NEAR(mb, B, 0.02 * B);
+  EXPECT_NEAR(ml, 2 * kPi / ks, 0.02 * 2 * kPi / ks);
+  EXPECT_NEAR(sa / ea, 1, 0.1);
+  EXPECT_NEAR(sb / eb, 1, 0.1);
+  EXPECT_NEAR(sl / el, 1, 0.1);
+  EXPECT_NEAR(chi_own, 6, 0.6);
+  EXPECT_NEAR(chi_paper_own, 6, 0.6);
+  EXPECT_GT(chi_cross, 5 * 6);
+  EXPECT_GT(chi_paper_cross, 5 * 6);
+  // Written as [k2_k4] beside the paper's form when given.
+  std::vector<GrowthPoint> pts;
+  for (real f : {0.5, 1.0, 1.5, 2.0}) pts.push_back({f * ks, A * f * f * ks * ks - B * std::pow(f * ks, 4), 1e-6});
+  const DispersionFit pf = fit_dispersion(pts, {1, 0, 1}, {1, 0, 1});
+  const K2K4Fit of = fit_k2_k4(pts);
+  EXPECT_NEAR(of.A.mean, A, 1e-9 * A);  // exact points
+  EXPECT_EQ(dispersion_toml(pf, pts, {1, 0, 1}, {1, 0, 1}).find("[k2_k4]"), std::string::npos);
+  EXPECT_NE(dispersion_toml(pf, pts, {1, 0, 1}, {1, 0, 1}, {}, &of).find("[k2_k4]\nA = [0.5"), std::string::npos);
 }
 
 TEST(Dispersion, AStableBedHasNoMostUnstableWavelength) {

@@ -74,8 +74,33 @@ DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError eros
   return r;
 }
 
+K2K4Fit fit_k2_k4(std::span<const GrowthPoint> points) {
+  std::vector<real> x, y, s;
+  for (const GrowthPoint& p : points) {
+    if (!(p.k > 0) || !(p.sigma_error > 0) || !std::isfinite(p.sigma)) continue;
+    x.push_back(p.k * p.k);
+    y.push_back(p.sigma / (p.k * p.k));
+    s.push_back(p.sigma_error / (p.k * p.k));
+  }
+  if (x.size() < 3)
+    throw std::invalid_argument(fmt::format("k^2 - k^4 fit: {} usable growth rates, at least 3 needed", x.size()));
+  const LineFit f = fit_line(x, y, s);  // y = A + (-B) k^2
+  K2K4Fit r;
+  r.A = {f.a, std::sqrt(f.var_a), x.size()};
+  r.B = {-f.b, std::sqrt(f.var_b), x.size()};
+  r.has_maximum = r.A.mean > 0 && r.B.mean > 0;
+  r.chi2 = f.chi2;
+  r.dof = x.size() - 2;
+  // k* = sqrt(A / (2 B)): d k*/d A = k* / (2 A), d k*/d B = -k* / (2 B); cov(A, B) = -cov_ab.
+  const real ks = std::sqrt(std::fabs(r.A.mean / (2 * r.B.mean)));
+  const real da = ks / (2 * r.A.mean), db = -ks / (2 * r.B.mean);
+  r.k_max = {ks, std::sqrt(std::fmax(da * da * f.var_a + db * db * f.var_b - 2 * da * db * f.cov_ab, 0)), x.size()};
+  r.lambda_max = {2 * std::numbers::pi_v<real> / ks, 2 * std::numbers::pi_v<real> / ks * r.k_max.error / ks, x.size()};
+  return r;
+}
+
 std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoint> points, MeanError erosion_rate,
-                            MeanError q_s, std::span<const GrowthPoint> speeds) {
+                            MeanError q_s, std::span<const GrowthPoint> speeds, const K2K4Fit* other) {
   if (!speeds.empty() && speeds.size() != points.size())
     throw std::invalid_argument("dispersion_toml: one speed per point, or none");
   std::string t = "# Dispersion relation sigma = a phi_b k - b q_s k^2 (`ripples dispersion`, docs/ripples.md):\n"
@@ -110,6 +135,15 @@ std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoin
       t += fmt::format("speed = [{:.10g}, {:.6g}]\n", v.sigma, v.sigma_error);
       if (v.floor > 0) t += fmt::format("speed_parts = [{:.6g}, {:.6g}]\n", v.fit_error, v.floor);
     }
+  }
+  if (other) {
+    t += "\n# The other form, sigma = A k^2 - B k^4 (the models before the paper: a destabilising term of\n"
+         "# order k^2), fitted to the same points: its chi2 beside the one above says which form they follow.\n"
+         "# k_max = sqrt(A / (2 B)); errors unscaled. false: A <= 0 or B <= 0, no maximum.\n[k2_k4]\n";
+    t += fmt::format("A = [{:.10g}, {:.6g}]\nB = [{:.10g}, {:.6g}]\nk_max = [{:.10g}, {:.6g}]\nlambda_max = [{:.10g}, "
+                     "{:.6g}]\nhas_maximum = {}\nchi2 = {:.6g}\ndof = {}\n",
+                     other->A.mean, other->A.error, other->B.mean, other->B.error, other->k_max.mean, other->k_max.error,
+                     other->lambda_max.mean, other->lambda_max.error, other->has_maximum, other->chi2, other->dof);
   }
   return t;
 }

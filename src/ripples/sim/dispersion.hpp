@@ -59,11 +59,27 @@ inline real pull(const DispersionFit& f, const GrowthPoint& p) { return (p.sigma
 // erosion_rate (phi_b) and q_s with their errors, which add to the errors of a and b.
 DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError erosion_rate, MeanError q_s);
 
+// The other form, sigma = A k^2 - B k^4: the dispersion relation of the models before the paper,
+// whose destabilising term is of order k^2 at small k (the paper's point is that it is of order
+// k). The weighted straight line sigma/k^2 = A - B k^2 (errors of sigma/k^2) through the same
+// points; its chi2 is comparable with the paper's form's (both the sum of squared residuals of
+// sigma over its error, two parameters each), which tells which form the points follow. Most
+// unstable k*^2 = A / (2 B), with errors by the delta method.
+struct K2K4Fit {
+  MeanError A, B;                    // [sqrt(g/d) d^2] and [sqrt(g/d) d^4]
+  MeanError k_max, lambda_max;
+  bool has_maximum = false;          // A > 0 and B > 0
+  real chi2 = 0;
+  std::size_t dof = 0;
+};
+K2K4Fit fit_k2_k4(std::span<const GrowthPoint> points);
+
 // speeds (optional, one per point, same order; GrowthPoint's sigma fields holding c and its
 // error): each mode's propagation speed from its phase drift, written beside its growth rate.
 // Each point's error parts (fit_error, floor) are written beside it when it has a floor, and its
 // pull.
+// other (optional): the k^2 - k^4 form's fit, written as the table [k2_k4].
 std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoint> points, MeanError erosion_rate,
-                            MeanError q_s, std::span<const GrowthPoint> speeds = {});
+                            MeanError q_s, std::span<const GrowthPoint> speeds = {}, const K2K4Fit* other = nullptr);
 
 }  // namespace ripples
