@@ -110,8 +110,9 @@ def main():
                     label="± all told: the fits' and the beds' roughness floor" if col == COLOURS[0] else None)
         ax.errorbar(k, s, fit, fmt="o", color=col, capsize=3, label=f"{d['label']} (± the fits' own)")
         if any(p.get("realisations", 1) > 1 for p in d["point"]):  # each bed's own growth rate
-            ax.plot([r["k"] for r in d["runs"]], [r["sigma"] for r in d["runs"]], "x", color=col, ms=5, alpha=0.6,
-                    label="each bed (the point: their mean)")
+            beds = d.get("run", d["runs"])  # dispersion.toml's [[run]] (since 2026-12-20), else the runs' summaries
+            ax.plot([r["k"] for r in beds], [r["sigma"][0] if isinstance(r["sigma"], list) else r["sigma"] for r in beds],
+                    "x", color=col, ms=5, alpha=0.6, label="each bed (the point: their mean)")
         pb, q = d["erosion_rate"][0], d["q_s"][0]
         kk = np.linspace(0, 1.1 * k.max(), 200)
         sc = d.get("error_scale", 1.0)

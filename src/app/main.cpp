@@ -77,15 +77,23 @@ Emerged emerged_wavelength(const std::string& run_dir) {
   return {e.mode, e.significance, t[first], t.back(), c.domain.lx, count};
 }
 
+// p relative to base, as the paths are laid out (lexically: a run linked into a folder stays there).
+std::string relative_to(const std::filesystem::path& p, const std::filesystem::path& base) {
+  return std::filesystem::absolute(p).lexically_normal().lexically_relative(
+      std::filesystem::absolute(base).lexically_normal()).generic_string();
+}
+
 // What the dispersion fit takes from each finished sine-bed run: sigma and c of its mode, with
 // q_s and phi_b of the run.
 struct DispersionRuns {
   std::vector<GrowthPoint> sigma, speed;
+  std::vector<std::filesystem::path> dirs;  // the run of each sigma, speed
   std::vector<real> er, q;
   std::size_t count = 0;
   void append(const DispersionRuns& o) {
     sigma.insert(sigma.end(), o.sigma.begin(), o.sigma.end());
     speed.insert(speed.end(), o.speed.begin(), o.speed.end());
+    dirs.insert(dirs.end(), o.dirs.begin(), o.dirs.end());
     er.insert(er.end(), o.er.begin(), o.er.end());
     q.insert(q.end(), o.q.begin(), o.q.end());
     count += o.count;
@@ -127,6 +135,7 @@ void add_dispersion_run(const Config& c, const std::filesystem::path& run_dir, c
   }
   out.sigma.push_back(with_floor(k, g, fl.sigma));
   out.speed.push_back(with_floor(k, v, fl.speed));
+  out.dirs.push_back(run_dir);
   if (std::isfinite(summary.erosion_rate) && summary.erosion_rate_error > 0) {
     out.er.push_back(summary.erosion_rate);
     out.q.push_back(summary.q_s);
@@ -239,13 +248,23 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
     text_out += "\n# Runs of other folders at the same wind fitted with this folder's (--with): each folder\n"
                 "# relative to this one, with the number of its runs taken.\n[with]\nfolders = [";
     for (std::size_t i = 0; i < with.size(); ++i) {
-      const std::string rel = std::filesystem::relative(std::filesystem::absolute(with[i]),
-                                                        std::filesystem::absolute(dir)).generic_string();
+      const std::string rel = relative_to(with[i], dir);
       text_out += fmt::format("{}\"{}\"", i ? ", " : "", rel);
     }
     text_out += "]\nruns = [";
     for (std::size_t i = 0; i < with_runs.size(); ++i) text_out += fmt::format("{}{}", i ? ", " : "", with_runs[i]);
     text_out += fmt::format("]\nown_runs = {}\n", own);
+  }
+  // Each run behind the points, so that a bed's own values need no run.h5 (whose summary holds the
+  // estimate of the binary that ran it).
+  text_out += "\n# The runs behind the points: each run's folder (relative to this one), k, and its growth rate\n"
+              "# and speed as [value, fit error, roughness floor]; a point is the mean of its k's runs.\n";
+  for (std::size_t i = 0; i < m.sigma.size(); ++i) {
+    const GrowthPoint &g = m.sigma[i], &v = m.speed[i];
+    text_out += fmt::format("\n[[run]]\npath = \"{}\"\nk = {:.10g}\nsigma = [{:.10g}, {:.6g}, {:.6g}]\nspeed = [{:.10g}, "
+                            "{:.6g}, {:.6g}]\n",
+                            relative_to(m.dirs[i], dir),
+                            g.k, g.sigma, g.fit_error, g.floor, v.sigma, v.fit_error, v.floor);
   }
   std::optional<Emerged> em;
   if (!flat_bed.empty()) {

@@ -68,6 +68,19 @@ scale = max(1.0, math.sqrt(d["chi2"] / d["dof"]))
 assert math.isclose(d["error_scale"], scale, rel_tol=1e-5), (d["error_scale"], scale)
 for key in ["a", "b", "lambda_max"]:
     assert math.isclose(d[key + "_scaled_error"], d[key][1] * scale, rel_tol=1e-5), (key, d)
+# Each run behind the points, [value, fit error, floor]: the runs' own summaries (same binary), and
+# the points their means.
+runs = d["run"]
+assert len(runs) == 6 and sorted(r["path"] for r in runs) == sorted(
+    f"{2 * (m - 1) + i:03d}_wavenumber_mode={m}_seed={seed}" for m in (1, 2, 3) for i, seed in enumerate((2, 3))), runs
+for r in runs:
+    h = h5py.File(f"{w}/d/{r['path']}/run.h5", "r")
+    g, fl = h["bed_analysis/summary/growth_rate"][:], h["bed_analysis/summary/roughness_floor"][:]
+    assert math.isclose(r["sigma"][0], g[0], rel_tol=1e-6, abs_tol=1e-12) and math.isclose(r["sigma"][1], g[1], rel_tol=1e-5), (r, g)
+    assert math.isclose(r["sigma"][2], fl[0], rel_tol=1e-5) and math.isclose(r["speed"][2], fl[1], rel_tol=1e-5), (r, fl)
+for p in pts:
+    own = [r["sigma"][0] for r in runs if math.isclose(r["k"], p["k"], rel_tol=1e-9)]
+    assert len(own) == 2 and math.isclose(p["sigma"][0], sum(own) / 2, rel_tol=1e-6, abs_tol=1e-12), (p, own)
 fb = d["flat_bed"]
 m = fb["mode"]
 assert 1 <= m < 15 and math.isclose(fb["wavelength"], 60 / m), fb
@@ -132,6 +145,7 @@ w = sys.argv[1]
 d = tomllib.load(open(f"{w}/d/dispersion.toml", "rb"))
 e = tomllib.load(open(f"{w}/e/dispersion.toml", "rb"))
 assert e["with"]["folders"] == ["../f"] and e["with"]["runs"] == [4] and e["with"]["own_runs"] == 2, e["with"]
+assert len(e["run"]) == 6 and sum(r["path"].startswith("../f/") for r in e["run"]) == 4, e["run"]
 pd = sorted(d["point"], key=lambda p: p["k"])
 pe = sorted(e["point"], key=lambda p: p["k"])
 assert len(pe) == 3 and all(math.isclose(a["k"], b["k"]) and a["sigma"] == b["sigma"] and a["realisations"] == 2
