@@ -117,6 +117,19 @@ assert np.allclose(b["summary/mode_amplitude"][:], A, rtol=1e-9, atol=1e-12), (b
 print(f"dispersion: lambda* = {d['lambda_max'][0]:.3g} +- {d['lambda_max'][1]:.2g}, flat bed mode {m}: passed")
 PY
 # --fit-only: nothing runs (the folder of mode 4 is not made), the finished runs give the same fit.
+# scripts/bed_pairs.py: two beds a mode make three pairs; the first pair's pulls recomputed here.
+/usr/bin/python3 "$data/../../scripts/bed_pairs.py" "$work/d" > "$work/pairs.log" || { cat "$work/pairs.log"; exit 1; }
+grep -q "^3 pairs: rms pull of sigma" "$work/pairs.log" || { cat "$work/pairs.log"; exit 1; }
+/usr/bin/python3 - "$work" <<'PY'
+import sys, tomllib, math, re
+w = sys.argv[1]
+r = {x["path"]: x for x in tomllib.load(open(f"{w}/d/dispersion.toml", "rb"))["run"]}
+a, b = r["000_wavenumber_mode=1_seed=2"]["sigma"], r["001_wavenumber_mode=1_seed=3"]["sigma"]
+line = open(f"{w}/pairs.log").readline()
+fit, full = (float(v) for v in re.findall(r"sigma [^:]*: pull ([-+0-9.]+) \(fits' errors\), ([-+0-9.]+)", line)[0])
+assert abs(abs(fit) - abs(a[0] - b[0]) / math.hypot(a[1], b[1])) < 0.006, (line, a, b)
+assert abs(abs(full) - abs(a[0] - b[0]) / math.sqrt(a[1] ** 2 + b[1] ** 2 + a[2] ** 2 + b[2] ** 2)) < 0.006, (line, a, b)
+PY
 cp "$work/d/dispersion.toml" "$work/d_first.toml"
 "$ripples" dispersion "$data/cli/sine_bed.toml" -o "$work/d" --modes 1 2 3 4 --seeds 2 3 --fit-only \
   > "$work/fit.log" 2>&1 || { cat "$work/fit.log"; exit 1; }
