@@ -9,6 +9,7 @@ For each DIR (dispersion.toml and its runs) it takes:
            the error scaled by sqrt(chi2/dof): dispersion.toml's lambda_max_scaled_error), when the
            fit has a maximum; and the measured mode of largest sigma (the discrete maximum, with half
            the distance in wavelength to its neighbours as its range)
+           and of the other form, sigma = A k^2 - B k^4 (dispersion.toml's [k2_k4])
   c        the phase speed of the measured mode of largest sigma (dispersion.toml's speed)
   q_s/phi_b  the transport length, from q_s and erosion_rate with their errors
 Writes into FIGDIR (default the first DIR):
@@ -71,6 +72,9 @@ def load(path):
          "sigma_max": sig[i], "sigma_max_err": pts[i]["sigma"][1], "has_maximum": d["has_maximum"],
          "lam_fit": d["lambda_max"][0] if d["has_maximum"] else math.nan,
          "lam_fit_err": d["lambda_max_scaled_error"] if d["has_maximum"] else math.nan}
+    o = d.get("k2_k4", {})  # the other form's most unstable wavelength (`ripples dispersion` since 2026-12-20)
+    ok = o.get("has_maximum", False)
+    r["lam_k4"], r["lam_k4_err"] = (o["lambda_max"][0], o["lambda_max"][1]) if ok else (math.nan, math.nan)
     if "speed" in pts[i]:
         r["c"], r["c_err"] = pts[i]["speed"]
     else:
@@ -172,6 +176,12 @@ def main():
     # a few per cent beside them)
     lam_L = [(r["L"], r["lam_fit"], r["lam_fit_err"]) for r in rs if r["has_maximum"]]
     report("lambda* (fit)", line_fit(*zip(*lam_L), through_zero=True) if lam_L else None, "q_s/phi_b")
+    # the same for the other form, sigma = A k^2 - B k^4 (dispersion.toml's [k2_k4])
+    k4 = [(r["ratio"], r["L"], r["lam_k4"], r["lam_k4_err"]) for r in rs if math.isfinite(r["lam_k4"])]
+    fits["lambda_max (A k^2 - B k^4)"] = line_fit(*zip(*[(a, c, e) for a, _, c, e in k4])) if len(k4) > 1 else None
+    report("lambda_max (A k^2 - B k^4)", fits["lambda_max (A k^2 - B k^4)"], "u*/u_th")
+    report("lambda_max (A k^2 - B k^4)", line_fit(*zip(*[(L, c, e) for _, L, c, e in k4]), through_zero=True)
+           if k4 else None, "q_s/phi_b")
     print("Fig. S7 (every mode of every wind: c lambda, its error with the roughness floor):")
     for r in rs:
         print(f"  {r['ratio']:g} u_th, q_s = {r['q_s']:.3g}: " + ", ".join(
@@ -192,6 +202,10 @@ def main():
         xf, yf, ef = zip(*lam_fit_pts)
         ax1.errorbar(np.array(xf) + 0.05, yf, yerr=ef, fmt="s", mfc="none", color=BLUE, capsize=3,
                      label="lambda* of the fit (scaled errors)")
+    if k4:
+        ax1.errorbar(np.array([v[0] for v in k4]) - 0.05, [v[2] for v in k4], yerr=[v[3] for v in k4], fmt="v",
+                     mfc="none", color=GREY, capsize=3, label="lambda_max of σ = A k² − B k⁴")
+        draw_line(ax1, fits["lambda_max (A k^2 - B k^4)"], x, color=GREY, ls=":", lw=1.0)
     draw_line(ax1, fits["lambda (mode of max sigma)"], x, color=BLUE, ls="--", lw=0.8)
     draw_line(ax1, fits["lambda* (fit)"], x, color=BLUE, ls=":", lw=1.2)
     ax1.set_xlabel("u* / u_th")
