@@ -36,6 +36,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 BLUE, ORANGE, GREY = "#1f77b4", "#ff7f0e", "0.45"
+WIND_COLOURS = ["#d62728", "#2ca02c", "#1f77b4", "#9467bd", "#ff7f0e"]  # one a wind, as plot_dispersion.py's
 
 
 def wind_ratio(path):
@@ -229,9 +230,8 @@ def main():
     print("wrote", p)
 
     fig, (ax, axk) = plt.subplots(1, 2, figsize=(10, 4.2))
-    cols = ["#d62728", "#2ca02c", "#1f77b4", "#9467bd", "#ff7f0e"]
     shown = []  # the points of |c| > 2 errors: the axes are scaled to them
-    for r, col in zip(rs, cols):
+    for r, col in zip(rs, WIND_COLOURS):
         # the modes side by side in q_s (all at their wind's q_s), longest on the left
         n = len(r["s7"])
         order = sorted(range(n), key=lambda i: -r["s7"][i][2])
@@ -240,7 +240,7 @@ def main():
             cl, e, lam = r["s7"][i]
             big = abs(cl) > 2 * e
             if big:
-                shown.append((cl - e, cl + e))
+                shown.append((cl - e, cl + e, r["q_s"]))
             ax.errorbar(r["q_s"] + dx[j], cl, yerr=e, fmt="o" if big else ".", color=col, capsize=2, ms=6 if big else 3,
                         label=f"{r['ratio']:g} u_th" if j == 0 else None)
             ax.annotate(f"{lam:.0f}", (r["q_s"] + dx[j], cl), textcoords="offset points", xytext=(3, 3), fontsize=5)
@@ -256,8 +256,8 @@ def main():
         lo, hi = min(v[0] for v in shown), max(v[1] for v in shown)
         pad = 0.15 * (hi - min(lo, 0))
         ax.set_ylim(min(lo, 0) - pad, hi + pad)
-        klo = min(min(cl - e, 0) / r["q_s"] for r in rs for cl, e, _ in r["s7"] if abs(cl) > 2 * e)
-        khi = max((cl + e) / r["q_s"] for r in rs for cl, e, _ in r["s7"] if abs(cl) > 2 * e)
+        klo = min(min(v[0], 0) / v[2] for v in shown)
+        khi = max(v[1] / v[2] for v in shown)
         axk.set_ylim(klo - 0.15 * (khi - klo), khi + 0.15 * (khi - klo))
     ax.set_xlabel("q_s [d sqrt(g d)]")
     ax.set_ylabel("c lambda [d sqrt(g d)]")

@@ -370,6 +370,14 @@ std::pair<real, real> mean_and_sd(const std::vector<real>& v) {
   for (real x : v) s += (x - m) * (x - m) / static_cast<real>(v.size() - 1);
   return {m, std::sqrt(s)};
 }
+// A fitted coefficient over many draws: its mean within 2 % of the truth and its scatter matching
+// the mean reported error (mean_error) to 10 %.
+void expect_recovered(const char* name, const std::vector<real>& estimates, real mean_error, real truth) {
+  SCOPED_TRACE(name);
+  const auto [m, sd] = mean_and_sd(estimates);
+  EXPECT_NEAR(m, truth, 0.02 * truth);
+  EXPECT_NEAR(sd / mean_error, 1, 0.1);
+}
 }  // namespace
 
 TEST(Dispersion, RecoversTheCoefficientsAndTheMostUnstableWavelength) {
@@ -398,15 +406,9 @@ TEST(Dispersion, RecoversTheCoefficientsAndTheMostUnstableWavelength) {
     as.push_back(fit.a.mean), bs.push_back(fit.b.mean), ls.push_back(fit.lambda_max.mean);
     ea += fit.a.error / 2000, eb += fit.b.error / 2000, el += fit.lambda_max.error / 2000;
   }
-  const auto [ma, sa] = mean_and_sd(as);
-  const auto [mb, sb] = mean_and_sd(bs);
-  const auto [ml, sl] = mean_and_sd(ls);
-  EXPECT_NEAR(ma, a, 0.02 * a);
-  EXPECT_NEAR(mb, b, 0.02 * b);
-  EXPECT_NEAR(ml, 2 * kPi / ks, 0.02 * 2 * kPi / ks);
-  EXPECT_NEAR(sa / ea, 1, 0.1);
-  EXPECT_NEAR(sb / eb, 1, 0.1);
-  EXPECT_NEAR(sl / el, 1, 0.1);
+  expect_recovered("a", as, ea, a);
+  expect_recovered("b", bs, eb, b);
+  expect_recovered("lambda*", ls, el, 2 * kPi / ks);
 }
 
 TEST(Dispersion, TheOtherFormRecoversItsCoefficientsAndTheChi2TellTheFormsApart) {
@@ -442,17 +444,11 @@ TEST(Dispersion, TheOtherFormRecoversItsCoefficientsAndTheChi2TellTheFormsApart)
     chi_cross += fit_k2_k4(paper).chi2 / draws;
     chi_paper_own += fit_dispersion(paper, {1, 0, 1}, {1, 0, 1}).chi2 / draws;
   }
-  const auto [ma, sa] = mean_and_sd(as);
-  const auto [mb, sb] = mean_and_sd(bs);
-  const auto [ml, sl] = mean_and_sd(ls);
   std::printf("k^2 - k^4 points: its chi2 %.3g, the paper's form's %.3g; the paper's points: its %.3g, the other's %.3g "
               "(dof 6)\n", chi_own, chi_paper_cross, chi_paper_own, chi_cross);
-  EXPECT_NEAR(ma, A, 0.02 * A);
-  EXPECT_NEAR(mb, B, 0.02 * B);
-  EXPECT_NEAR(ml, 2 * kPi / ks, 0.02 * 2 * kPi / ks);
-  EXPECT_NEAR(sa / ea, 1, 0.1);
-  EXPECT_NEAR(sb / eb, 1, 0.1);
-  EXPECT_NEAR(sl / el, 1, 0.1);
+  expect_recovered("A", as, ea, A);
+  expect_recovered("B", bs, eb, B);
+  expect_recovered("lambda_max", ls, el, 2 * kPi / ks);
   EXPECT_NEAR(chi_own, 6, 0.6);
   EXPECT_NEAR(chi_paper_own, 6, 0.6);
   EXPECT_GT(chi_cross, 5 * 6);

@@ -39,19 +39,31 @@ std::vector<GrowthPoint> combine_realisations(std::span<const GrowthPoint> runs)
   return out;
 }
 
-DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError erosion_rate, MeanError q_s) {
-  std::vector<real> k, y, s;
-  for (const GrowthPoint& p : points) {
-    if (!(p.k > 0) || !(p.sigma_error > 0) || !std::isfinite(p.sigma)) continue;
-    k.push_back(p.k);
-    y.push_back(p.sigma / p.k);
-    s.push_back(p.sigma_error / p.k);
+namespace {
+
+// Both forms are a weighted straight line: sigma / k^p = c0 - c1 k^p (errors sigma_error / k^p)
+// through the usable points (k > 0, a positive error, a finite sigma), p = 1 for the paper's form
+// and 2 for the other. `what` names the fit in the refusal of fewer than 3 points.
+LineFit fit_scaled_line(std::span<const GrowthPoint> points, int p, const char* what) {
+  std::vector<real> x, y, s;
+  for (const GrowthPoint& q : points) {
+    if (!(q.k > 0) || !(q.sigma_error > 0) || !std::isfinite(q.sigma)) continue;
+    const real kp = p == 1 ? q.k : q.k * q.k;
+    x.push_back(kp);
+    y.push_back(q.sigma / kp);
+    s.push_back(q.sigma_error / kp);
   }
-  if (k.size() < 3)
-    throw std::invalid_argument(fmt::format("dispersion fit: {} usable growth rates, at least 3 needed", k.size()));
+  if (x.size() < 3)
+    throw std::invalid_argument(fmt::format("{}: {} usable growth rates, at least 3 needed", what, x.size()));
+  return fit_line(x, y, s);
+}
+
+}  // namespace
+
+DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError erosion_rate, MeanError q_s) {
+  const LineFit f = fit_scaled_line(points, 1, "dispersion fit");  // y = alpha + (-beta) k
   if (!(erosion_rate.mean > 0) || !(q_s.mean > 0))
     throw std::invalid_argument("dispersion fit: needs a positive erosion rate and flux");
-  const LineFit f = fit_line(k, y, s);  // y = alpha + (-beta) k
   const real alpha = f.a, beta = -f.b;
   DispersionFit r;
   r.alpha = alpha;
@@ -69,33 +81,25 @@ DispersionFit fit_dispersion(std::span<const GrowthPoint> points, MeanError eros
   r.lambda_max.error = std::fabs(r.lambda_max.mean) * r.k_max.error / std::fabs(r.k_max.mean);
   r.has_maximum = alpha > 0 && beta > 0;
   r.chi2 = f.chi2;
-  r.dof = k.size() - 2;
+  r.dof = f.n - 2;
   r.error_scale = r.dof > 0 ? std::fmax(1, std::sqrt(r.chi2 / static_cast<real>(r.dof))) : 1;
   return r;
 }
 
 K2K4Fit fit_k2_k4(std::span<const GrowthPoint> points) {
-  std::vector<real> x, y, s;
-  for (const GrowthPoint& p : points) {
-    if (!(p.k > 0) || !(p.sigma_error > 0) || !std::isfinite(p.sigma)) continue;
-    x.push_back(p.k * p.k);
-    y.push_back(p.sigma / (p.k * p.k));
-    s.push_back(p.sigma_error / (p.k * p.k));
-  }
-  if (x.size() < 3)
-    throw std::invalid_argument(fmt::format("k^2 - k^4 fit: {} usable growth rates, at least 3 needed", x.size()));
-  const LineFit f = fit_line(x, y, s);  // y = A + (-B) k^2
+  const LineFit f = fit_scaled_line(points, 2, "k^2 - k^4 fit");  // y = A + (-B) k^2
+  const std::size_t n = f.n;
   K2K4Fit r;
-  r.A = {f.a, std::sqrt(f.var_a), x.size()};
-  r.B = {-f.b, std::sqrt(f.var_b), x.size()};
+  r.A = {f.a, std::sqrt(f.var_a), n};
+  r.B = {-f.b, std::sqrt(f.var_b), n};
   r.has_maximum = r.A.mean > 0 && r.B.mean > 0;
   r.chi2 = f.chi2;
-  r.dof = x.size() - 2;
+  r.dof = n - 2;
   // k* = sqrt(A / (2 B)): d k*/d A = k* / (2 A), d k*/d B = -k* / (2 B); cov(A, B) = -cov_ab.
   const real ks = std::sqrt(std::fabs(r.A.mean / (2 * r.B.mean)));
   const real da = ks / (2 * r.A.mean), db = -ks / (2 * r.B.mean);
-  r.k_max = {ks, std::sqrt(std::fmax(da * da * f.var_a + db * db * f.var_b - 2 * da * db * f.cov_ab, 0)), x.size()};
-  r.lambda_max = {2 * std::numbers::pi_v<real> / ks, 2 * std::numbers::pi_v<real> / ks * r.k_max.error / ks, x.size()};
+  r.k_max = {ks, std::sqrt(std::fmax(da * da * f.var_a + db * db * f.var_b - 2 * da * db * f.cov_ab, 0)), n};
+  r.lambda_max = {2 * std::numbers::pi_v<real> / ks, 2 * std::numbers::pi_v<real> / ks * r.k_max.error / ks, n};
   return r;
 }
 
