@@ -42,6 +42,16 @@ const std::vector<std::string> kAllKeys = {"domain.lx",
                                            "neighbor.skin_max",
                                            "neighbor.skin_time",
                                            "neighbor.sort_every",
+                                           "quiescent.enabled",
+                                           "quiescent.hold_depth",
+                                           "quiescent.wake_depth",
+                                           "quiescent.rest_distance",
+                                           "quiescent.rest_time",
+                                           "quiescent.check_interval",
+                                           "quiescent.wake_distance",
+                                           "quiescent.wake_delay",
+                                           "quiescent.wake_load",
+                                           "quiescent.column",
                                            "bed.source",
                                            "bed.file",
                                            "bed.count",
@@ -262,6 +272,16 @@ Config every_key_changed() {
   c.neighbor.skin_max = 1.75;
   c.neighbor.skin_time = 0.0625;
   c.neighbor.sort_every = 250;
+  c.quiescent.enabled = true;
+  c.quiescent.hold_depth = 8;
+  c.quiescent.wake_depth = 5;
+  c.quiescent.rest_distance = 0.02;
+  c.quiescent.rest_time = 3;
+  c.quiescent.check_interval = 0.25;
+  c.quiescent.wake_distance = 0.1;
+  c.quiescent.wake_delay = 0.2;
+  c.quiescent.wake_load = 2;
+  c.quiescent.column = 3;
   c.bed.source = BedSource::grains;
   c.bed.file = "/data/beds/bed \"7\".h5";
   c.bed.count = 17;
@@ -707,6 +727,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"Neighbor",
                 "[neighbor]\nskim = 0.1\n",
                 {"unknown key 'neighbor.skim'", "allowed in [neighbor]: skin, skin_max, skin_time, sort_every"}},
+        BadCase{"Quiescent",
+                "[quiescent]\nhold = 3\n",
+                {"unknown key 'quiescent.hold'", "allowed in [quiescent]: enabled, hold_depth, wake_depth"}},
         BadCase{"Bed",
                 "[bed]\ngrains = 3\n",
                 {"unknown key 'bed.grains'", "allowed in [bed]: source, file, count", "grain,"}},
@@ -727,7 +750,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "[fluid]\nu = 1\n",
                 {"unknown table [fluid]",
                  "allowed at the top level: domain, grain_size, contact, "
-                 "time, neighbor, bed, wind, output"}},
+                 "time, neighbor, quiescent, bed, wind, output"}},
         BadCase{"TopLevelKey", "lx = 3\n", {"unknown key 'lx'", "at the top level"}}),
     case_name);
 
@@ -787,6 +810,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadCase{"Length", "[domain]\nlx = -3\n", {"case.toml: domain.lx = -3: must be > 0"}},
         BadCase{"Height", "[domain]\nheight = 0\n", {"domain.height = 0: must be > 0"}},
+        BadCase{"QuiescentCheckInterval", "[quiescent]\ncheck_interval = 0\n",
+                {"quiescent.check_interval = 0: must be > 0"}},
         BadCase{"NotFinite",
                 "[domain]\nheight = inf\n",
                 {"domain.height = inf: must be a finite number"}},
@@ -912,6 +937,9 @@ std::string grain(const std::string& keys) {
 INSTANTIATE_TEST_SUITE_P(
     Contradiction, BadConfig,
     ::testing::Values(
+        BadCase{"QuiescentWakesWhereItHolds",
+                "[quiescent]\nenabled = true\nhold_depth = 3\nwake_depth = 3\n",
+                {"quiescent.wake_depth = 3 must be below quiescent.hold_depth = 3"}},
         BadCase{"BoxTooNarrow",
                 "[domain]\nlx = 4\n",
                 {"domain.lx = 4 is too small", "grain_size.diameter_max", "neighbor.skin",

@@ -185,6 +185,23 @@ void fields(V& v, S& s) {
           {non_negative, "steps", "re-sort the grains by cell this often (memory locality, threads); 0: never"});
 }
 
+template <class V, Is<QuiescentConfig> S>
+void fields(V& v, S& s) {
+  v.field("enabled", s.enabled, {any, "-", "hold the grains deep in a bed at rest in place (skipped by the step)"});
+  v.field("hold_depth", s.hold_depth, {positive, "d", "depth of packed bed below which a grain at rest may be held"});
+  v.field("wake_depth", s.wake_depth, {non_negative, "d", "a held grain wakes when the bed above it is thinner"});
+  v.field("rest_distance", s.rest_distance, {positive, "d", "at rest: moved less than this between two checks"});
+  v.field("rest_time", s.rest_time, {non_negative, "sqrt(d/g)", "at rest at every check over this long before held"});
+  v.field("check_interval", s.check_interval, {positive, "sqrt(d/g)", "time between two checks of depth and rest"});
+  v.field("wake_distance", s.wake_distance,
+          {positive, "d", "an awake grain that moved this far since the last check wakes the held grains it touches"});
+  v.field("wake_delay", s.wake_delay,
+          {non_negative, "sqrt(d/g)", "the longest a held grain marked to wake waits for the next neighbour rebuild"});
+  v.field("wake_load", s.wake_load,
+          {positive, "-", "change of a held grain's load, in (|its reference load| + m g), that wakes it"});
+  v.field("column", s.column, {positive, "d", "width of the columns the depth is measured in"});
+}
+
 template <class V, Is<ExplicitGrain> S>
 void fields(V& v, S& s) {
   v.field("diameter", s.diameter, {positive, "d", "diameter"});
@@ -311,6 +328,7 @@ void fields(V& v, S& s) {
   v.section("contact", s.contact);
   v.section("time", s.time);
   v.section("neighbor", s.neighbor);
+  v.section("quiescent", s.quiescent);
   v.section("bed", s.bed);
   v.section("wind", s.wind);
   v.section("output", s.output);
@@ -846,6 +864,13 @@ std::pair<real, std::string> largest_grain(const Config& cfg) {
   return largest;
 }
 
+void check_quiescent(const QuiescentConfig& q) {
+  if (q.enabled && !(q.wake_depth < q.hold_depth))
+    config_fail("quiescent.wake_depth = {} must be below quiescent.hold_depth = {}: a grain held at the one depth "
+                "would wake at once",
+                q.wake_depth, q.hold_depth);
+}
+
 void check_box(const Config& cfg) {
   const auto [diameter, key] = largest_grain(cfg);
   const real skin = std::max(cfg.neighbor.skin, cfg.neighbor.skin_max);
@@ -1112,6 +1137,7 @@ void validate(const Config& cfg) {
   check_grain_size(cfg.grain_size);
   check_bed_source(cfg.bed);
   check_box(cfg);
+  check_quiescent(cfg.quiescent);
   check_poured_bed_fits(cfg);
   check_grains_inside(cfg);
   check_grain_overlaps(cfg.bed.grains, cfg.domain.lx);

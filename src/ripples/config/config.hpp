@@ -66,6 +66,21 @@ struct NeighborConfig {
   std::uint64_t sort_every = 1000;
 };
 
+// The quiescent bed (docs/config.md "[quiescent]"): grains deep in a bed at rest are held in place
+// and skipped by the step until the bed above them thins, or their load changes.
+struct QuiescentConfig {
+  bool enabled = false;
+  real hold_depth = 6;       // [d of packed bed] a grain at rest this deep may be held
+  real wake_depth = 4;       // [d of packed bed] a held grain wakes when shallower
+  real rest_distance = 0.01; // [d] at rest: moved less than this between two checks
+  real rest_time = 2;        // [sqrt(d/g)] at rest at every check over this long before it is held
+  real check_interval = 0.5; // [sqrt(d/g)] between two checks of depth and rest
+  real wake_distance = 0.05; // [d] an awake grain that moved this far since the last check wakes the held grains it touches
+  real wake_delay = 0.1;     // [sqrt(d/g)] the longest a held grain marked to wake waits for the next neighbour rebuild
+  real wake_load = 1;        // the change of a held grain's load, in (|its reference load| + m g), that wakes it
+  real column = 2;           // [d] width of the columns the depth is measured in
+};
+
 struct ExplicitGrain {
   real diameter = 1, x = 0, z = 0, vx = 0, vz = 0, omega = 0;
   bool fixed = false;
@@ -154,6 +169,7 @@ struct Config {
   ContactConfig contact;
   TimeConfig time;
   NeighborConfig neighbor;
+  QuiescentConfig quiescent;
   BedConfig bed;
   WindConfig wind;
   OutputConfig output;

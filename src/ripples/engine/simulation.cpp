@@ -20,6 +20,7 @@ Simulation::Simulation(Grains grains, const SimParams& params, const ContactSpri
   for (real r : g_.radius) rmax = std::max(rmax, r);
   nl_.configure(p_.box.lx, p_.skin, rmax, p_.skin_max, p_.skin_time);
   wall_history_.assign(g_.size(), 0);
+  if (p_.quiescent.enabled) quiet_ = std::make_unique<QuiescentBed>(p_.quiescent, g_.size());
   rebuild_neighbors();
   import_springs(springs);
   compute_forces(0);
@@ -38,6 +39,7 @@ void Simulation::reorder_grains() {
   nl_.renumber(new_index_, history_);
   g_.reorder(order_, scratch_);
   permute(wall_history_, order_, scratch_.r);
+  if (quiet_) quiet_->reorder(order_);
   ++sorts_;
   last_sort_step_ = steps_;
   for (const auto& f : reorder_listeners_) f(order_);
@@ -89,6 +91,10 @@ void Simulation::save_state(StateOut& s) const {
     StateOut w = s.group("wind");
     wind_->save_state(w);
   }
+  if (quiet_) {
+    StateOut q = s.group("quiescent");
+    quiet_->save_state(q);
+  }
 }
 
 Simulation::Simulation(const StateIn& s, const SimParams& params, const WindSettings* wind) : p_(params) {
@@ -109,9 +115,22 @@ Simulation::Simulation(const StateIn& s, const SimParams& params, const WindSett
   sorts_ = s.get_uint("sorts");
   last_sort_step_ = s.get_uint("last_sort_step");
 
+  // The quiescent bed: held grains have zero inverse mass (saved with the grains).
+  if (p_.quiescent.enabled) {
+    quiet_ = std::make_unique<QuiescentBed>(p_.quiescent, n);
+    if (s.has("quiescent")) quiet_->load_state(s.group("quiescent"), n);  // else: started now, nothing held
+    for (std::size_t i = 0; i < n; ++i)
+      if (quiet_->held(i) && (g_.inv_mass[i] != 0 || g_.fixed[i]))
+        s.fail(fmt::format("grain {} is held but not immobile (inv_mass {}, fixed {})", i, g_.inv_mass[i],
+                           g_.fixed[i]));
+  } else if (s.has("quiescent")) {
+    s.fail("the checkpoint has a quiescent bed (held grains) but the run has quiescent.enabled = false");
+  }
+
   // The neighbour list as it was: built from the positions of its last build, it is the same
-  // list (the build is a function of the positions, radii and fixed flags), and it will be
-  // rebuilt at the same step as the saved one would have been.
+  // list (the build is a function of the positions, radii and immobile grains: held grains are
+  // held and woken only with a rebuild), and it will be rebuilt at the same step as the saved one
+  // would have been.
   const StateIn contacts = s.group("contacts");
   real rmax = 0.5;
   for (real r : g_.radius) rmax = std::max(rmax, r);
@@ -221,10 +240,14 @@ template <class Lap>
 void Simulation::advance(Lap&& lap) {
   const real half = real(0.5) * p_.dt;
   const FirstHalfParams first{half, p_.dt, p_.box.lx, p_.box.height, p_.gravity, p_.contact};
-  const FirstHalfResult r =
+  FirstHalfResult r =
       first_half_step(g_, first, wall_history_, nl_.reference_x(), nl_.reference_z(), nl_.rebuild_limit2());
   lap(&PhaseTimes::integrate);
-  if (r.moved) rebuild_neighbors();
+  if (quiet_ && !r.moved && quiet_->wake_due(steps_)) {
+    r.moved = true;
+    quiet_->count_forced_rebuild();
+  }
+  if (r.moved) rebuild_in_step(r.floor);
   lap(&PhaseTimes::neighbor);
   pair_forces(r.floor, p_.dt);
   lap(&PhaseTimes::contacts);
@@ -236,6 +259,37 @@ void Simulation::advance(Lap&& lap) {
   lap(&PhaseTimes::integrate);
   if (wind_) wind_->end_step(g_, time_);
   lap(&PhaseTimes::fluid);
+  if (quiet_) quiescent_step();
+  lap(&PhaseTimes::quiescent);
+}
+
+void Simulation::quiescent_step() { quiet_->after_forces(g_, nl_, p_.box.lx, p_.gravity, steps_); }
+
+// The step's rebuild, where the quiescent bed's marked grains are held and woken: the pairs of
+// two immobile grains leave the list, their springs kept by id until one of the two wakes.
+void Simulation::rebuild_in_step(ContactStats& floor) {
+  if (!quiet_ || !quiet_->pending()) {
+    rebuild_neighbors();
+    return;
+  }
+  quiet_->apply(g_, p_.gravity);
+  quiet_->freeze(g_, nl_, history_, wall_history_);
+  rebuild_neighbors();
+  quiet_->thaw(g_, nl_, history_, wall_history_);
+  // The woken grains' floor contacts, which first_half_step skipped (as its loop does them).
+  for (std::size_t i = 0; i < g_.size(); ++i) {
+    if (!quiet_->woken(i)) continue;
+    const FloorInteraction f =
+        floor_interaction(p_.contact, g_.z[i], g_.radius[i], true, g_.vx[i], g_.vz[i], g_.omega[i], wall_history_[i], p_.dt);
+    wall_history_[i] = f.spring;
+    if (!f.touch) continue;
+    g_.fx[i] += f.fx;
+    g_.fz[i] += f.fz;
+    g_.torque[i] += f.torque;
+    ++floor.contacts;
+    floor.max_overlap = std::max(floor.max_overlap, f.overlap);
+  }
+  quiet_->clear_woken();
 }
 
 std::size_t Simulation::memory_bytes() const {
@@ -251,6 +305,7 @@ std::size_t Simulation::memory_bytes() const {
 }
 
 real Simulation::kinetic_energy_of(std::size_t i) const {
+  if (g_.inv_mass[i] == 0) return 0;  // held (at rest)
   const real m = 1 / g_.inv_mass[i], inertia = 1 / g_.inv_inertia[i];
   return 0.5 * m * (g_.vx[i] * g_.vx[i] + g_.vz[i] * g_.vz[i]) + 0.5 * inertia * g_.omega[i] * g_.omega[i];
 }
@@ -260,7 +315,8 @@ Energy Simulation::energy() const {
   for (std::size_t i = 0; i < g_.size(); ++i) {
     if (g_.fixed[i]) continue;
     e.kinetic += kinetic_energy_of(i);
-    e.potential += (1 / g_.inv_mass[i]) * p_.gravity * g_.z[i];
+    const real m = g_.inv_mass[i] > 0 ? 1 / g_.inv_mass[i] : g_.mass(i);  // (held grains: from the diameter)
+    e.potential += m * p_.gravity * g_.z[i];
   }
   const auto& start = nl_.start();
   const auto& partner = nl_.partner();

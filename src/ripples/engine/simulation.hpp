@@ -18,6 +18,7 @@
 #include "ripples/core/contact_springs.hpp"
 #include "ripples/core/grains.hpp"
 #include "ripples/dem/contacts.hpp"
+#include "ripples/engine/quiescent_bed.hpp"
 #include "ripples/fluid/wind.hpp"
 #include "ripples/neighbor/neighbor_list.hpp"
 #include "ripples/physics/contact_law.hpp"
@@ -37,6 +38,7 @@ struct SimParams {
   // at the first build at least this many steps after the last sort; 0: never (the order given).
   std::uint64_t sort_every = 0;
   ContactParams contact;
+  QuiescentParams quiescent;  // holding the deep bed at rest (off by default)
 };
 
 // Wall time of each phase of the step, summed over the steps since timing was switched on
@@ -44,10 +46,11 @@ struct SimParams {
 // rebuild check, gravity and the floor contacts: first_half_step) and the second kick; neighbor:
 // the rebuilds and the re-sorts; contacts: the grain-grain contacts;
 // fluid_forces: drag and Archimedes on every grain; fluid: Wind::end_step (the averages of tau_p
-// and Z(x), and the solve every n_f steps).
+// and Z(x), and the solve every n_f steps); quiescent: the quiescent bed's checks, and the
+// rebuilds when grains were held or woken.
 struct PhaseTimes {
-  double integrate = 0, neighbor = 0, contacts = 0, fluid_forces = 0, fluid = 0;
-  double total() const { return integrate + neighbor + contacts + fluid_forces + fluid; }
+  double integrate = 0, neighbor = 0, contacts = 0, fluid_forces = 0, fluid = 0, quiescent = 0;
+  double total() const { return integrate + neighbor + contacts + fluid_forces + fluid + quiescent; }
 };
 
 struct Energy {
@@ -94,6 +97,8 @@ class Simulation {
   std::uint64_t step_count() const { return steps_; }
   const NeighborList& neighbors() const { return nl_; }
   const ContactStats& last_contacts() const { return stats_; }
+  // The quiescent bed (null when params.quiescent is off).
+  const QuiescentBed* quiescent() const { return quiet_.get(); }
 
   // Collision log (transport diagnostics): from now on, grain-grain contacts that begin with a
   // normal approach speed above min_speed are logged by the height of their contact point
@@ -138,6 +143,8 @@ class Simulation {
   void reorder_grains();  // the sort itself: grains, history, wall springs, listeners
   real kinetic_energy_of(std::size_t i) const;  // free grain i, translation and rotation
   void import_springs(const ContactSprings& springs);
+  void quiescent_step();  // marks grains to hold and to wake (QuiescentBed::after_forces)
+  void rebuild_in_step(ContactStats& floor);  // the rebuild of a step; holds and wakes the marked grains
 
   Grains g_;
   SimParams p_;
@@ -145,6 +152,7 @@ class Simulation {
   std::vector<real> history_;       // tangential springs of the pairs in nl_
   std::vector<real> wall_history_;  // tangential springs with the floor wall, one per grain
   std::unique_ptr<Wind> wind_;     // null: no fluid
+  std::unique_ptr<QuiescentBed> quiet_;  // null: every grain integrated
   ContactWorkspace workspace_;     // per-thread force buffers, reused every step
   ContactStats stats_;
   real time_ = 0;

@@ -174,7 +174,7 @@ void NeighborList::build(const Grains& g, std::vector<real>& history, std::span<
     cell_x_data_[k] = g.x[j];
     cell_z_data_[k] = g.z[j];
     cell_r_data_[k] = g.radius[j];
-    cell_fixed_[k] = g.fixed[j];
+    cell_fixed_[k] = g.inv_mass[j] == 0;  // immobile: fixed, or held (engine/quiescent_bed)
   }
 
   // 4. Half list: for each grain, the grains of higher index in the 3x3 block of cells (in each of
@@ -195,7 +195,7 @@ void NeighborList::build(const Grains& g, std::vector<real>& history, std::span<
       start_[i] = s0;  // within the block; made global below
       const std::int64_t ix = grain_column_[i], iz = grain_row_[i];
       const real xi = g.x[i], zi = g.z[i], ri = g.radius[i], hi = real(0.5) * grain_skin_[i];
-      const bool fixed_i = g.fixed[i] != 0;
+      const bool fixed_i = g.inv_mass[i] == 0;
       for (std::int64_t dx = -1; dx <= 1; ++dx) {
         std::int64_t cx = ix + dx;
         if (cx < 0) cx += ncx_;
@@ -208,7 +208,7 @@ void NeighborList::build(const Grains& g, std::vector<real>& history, std::span<
         for (std::uint32_t k = cell_begin_[c0], ke = cell_begin_[c1]; k < ke; ++k) {
           const std::uint32_t j = order_[k];
           if (j <= i) continue;
-          if (fixed_i && cell_fixed_[k]) continue;  // glued grains never interact with each other
+          if (fixed_i && cell_fixed_[k]) continue;  // immobile grains never interact with each other
           const real ddx = min_image(xi - cell_x_data_[k], lx_), ddz = zi - cell_z_data_[k];
           // (ri + rj) + (skin_i + skin_j)/2: with one skin for all, (ri + rj) + skin exactly
           const real cut = ri + cell_r_data_[k] + (hi + cell_s_data_[k]);

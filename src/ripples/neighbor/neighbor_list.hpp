@@ -8,7 +8,8 @@
 // found by a short binary search in three columns that, with the grains sorted by cell, are hot
 // in the cache (a hash table of the cells cost a cache miss per lookup: docs/performance.md). The list is a half list in CSR form: each pair once, stored
 // under the grain of lower index, the partners of each grain sorted by index so that the contact
-// history can be carried across rebuilds by a linear merge. Pairs of two fixed grains are left out.
+// history can be carried across rebuilds by a linear merge. Pairs of two immobile grains (zero
+// inverse mass: fixed, or held by the quiescent bed) are left out.
 #pragma once
 
 #include <cstdint>
@@ -61,8 +62,8 @@ class NeighborList {
   // displacement from its reference position exceeds this (first_half_step).
   const std::vector<real>& reference_skin() const { return grain_skin_; }
   const std::vector<real>& rebuild_limit2() const { return limit2_; }
-  // The positions of the last build (the list is a function of them, the radii and the fixed
-  // flags: a checkpoint saves them to rebuild the same list). Empty before the first build.
+  // The positions of the last build (the list is a function of them, the radii and the immobile
+  // grains: a checkpoint saves them to rebuild the same list). Empty before the first build.
   const std::vector<real>& reference_x() const { return x0_; }
   const std::vector<real>& reference_z() const { return z0_; }
   // Heap memory held by the list and its cell table.

@@ -241,6 +241,7 @@ class Driver {
     const auto t0 = Clock::now();
     last_wall_checkpoint_ = t0;
     const StopSignals signals;
+    sim_->time_phases(true);  // (~0.1 us a step: the phase shares of the end-of-run line)
     meter.update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains);
     if (!resumed) {
       analyze();
@@ -286,6 +287,23 @@ class Driver {
     fmt::print(stderr, "[run] largest overlap {:.4g} d (at t = {:.6g}; checks.max_overlap = {} d); {} checkpoints in "
                "{:.3g} s\n", checker_->max_overlap_seen(), checker_->max_overlap_time(), cfg_.checks.max_overlap,
                res_.checkpoints, res_.checkpoint_seconds);
+    const PhaseTimes& ph = sim_->phase_times();
+    if (ph.total() > 0 && res_.wall_seconds > 0) {
+      auto pc = [&](double v) { return 100 * v / ph.total(); };
+      fmt::print(stderr,
+                 "[run] the steps took {:.3g} s ({:.1f} % of the wall time): integration {:.1f} %, neighbour lists "
+                 "{:.1f} %, contacts {:.1f} %, fluid forces {:.1f} %, fluid {:.1f} %, quiescent bed {:.1f} %\n",
+                 ph.total(), 100 * ph.total() / res_.wall_seconds, pc(ph.integrate), pc(ph.neighbor), pc(ph.contacts),
+                 pc(ph.fluid_forces), pc(ph.fluid), pc(ph.quiescent));
+    }
+    if (const QuiescentBed* q = sim_->quiescent())
+      fmt::print(stderr,
+                 "[quiescent] {} of {} free grains held at the end ({:.1f} %); since the start {} holds and {} wakes "
+                 "({} touched by a moving grain, {} by a change of load, {} by depth), at {} of the {} neighbour "
+                 "rebuilds ({} forced by a waiting wake)\n",
+                 q->held_count(), sim_->grains().count_free(),
+                 100.0 * static_cast<double>(q->held_count()) / static_cast<double>(sim_->grains().count_free()),
+                 q->holds(), q->wakes(), q->wakes_touch(), q->wakes_load(), q->wakes_depth(), q->event_steps(), sim_->neighbors().build_count(), q->forced_rebuilds());
     return res_;
   }
 

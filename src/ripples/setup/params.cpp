@@ -47,6 +47,18 @@ SimParams make_sim_params(const Config& cfg, const Grains& g) {
   p.sort_every = cfg.neighbor.sort_every;
   p.contact = {cfg.contact.kn, cfg.contact.gamma_n, cfg.contact.kt, cfg.contact.gamma_t,
                cfg.contact.mu};
+  const QuiescentConfig& q = cfg.quiescent;
+  p.quiescent.enabled = q.enabled;
+  p.quiescent.hold_depth = q.hold_depth;
+  p.quiescent.wake_depth = q.wake_depth;
+  p.quiescent.rest_distance = q.rest_distance;
+  p.quiescent.wake_distance = q.wake_distance;
+  p.quiescent.wake_load = q.wake_load;
+  p.quiescent.column = q.column;
+  p.quiescent.check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(q.check_interval / p.dt)));
+  p.quiescent.wake_delay = static_cast<std::uint64_t>(std::llround(q.wake_delay / p.dt));
+  const real interval = static_cast<real>(p.quiescent.check_every) * p.dt;
+  p.quiescent.rest_checks = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(q.rest_time / interval)));
   return p;
 }
 
