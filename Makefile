@@ -27,7 +27,7 @@ TSAN_TESTS ?= test_threaded_contacts test_integrator test_neighbor_list
 FUZZ_TARGETS ?= $(patsubst fuzz/fuzz_%.cpp,%,$(wildcard fuzz/fuzz_*.cpp))
 FUZZ_SECONDS ?= 600
 
-.PHONY: soak figures deps build run test test-release test-asan test-tsan test-fuzz fuzz-build fuzz bench bench-bed45k bench-micro validate format clean
+.PHONY: soak figures deps build run test test-release test-asan test-tsan test-fuzz fuzz-build fuzz bench bench-bed45k bench-micro bench-paper validate format clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -97,6 +97,11 @@ soak: build
 bench: build
 	@bash scripts/install-deps.sh bench
 	bash bench/run_performance.sh $(BUILD)
+
+# The paper's case in steady transport, quiescent bed off and on (bench/paper_case.sh; 10 minutes,
+# plus 10 the first time to make its transport state).
+bench-paper: build
+	bash bench/paper_case.sh $(BUILD)/src/ripples
 
 # bed45k with LAMMPS alone (5 minutes).
 bench-bed45k: build

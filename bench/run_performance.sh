@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The performance report of docs/performance.md, in one invocation (about 10-15 minutes on the
+# The performance report of docs/performance.md, in one invocation (about 20-25 minutes on the
 # 2-core machine; run it on a quiet machine: other work on the cores ruins the 2-thread numbers).
 #   bash bench/run_performance.sh [BUILD_DIR]
 # 1. bed45k, ripples (1 and all cores; skins 0.2 and 0.5; sorted or not) and LAMMPS (1 and all
@@ -9,6 +9,7 @@
 # 3. The coupled transport step at u_*/u_th = 3 (u_* = 3.94, u_th = 1.31: docs/scaling.md) on
 #    10,000 grains (L_x = 750 d), 1 and all threads, against the DEM step alone, with phase shares.
 # 4. The Google Benchmark microbenchmarks (contact law, pair contacts, neighbour build, re-sort).
+# 5. The paper's case in steady transport, `ripples run` from a saved state (bench/paper_case.sh).
 # Everything is also written to BUILD_DIR/bench/performance/*.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -47,3 +48,6 @@ done | tee "$out/coupled.txt"
 
 echo "== 4. microbenchmarks"
 "$work/bench_micro" --benchmark_min_time=0.2 2>&1 | tee "$out/micro.txt"
+
+echo "== 5. the paper's case in steady transport (bench/paper_case.sh, one repeat)"
+REPEAT=${REPEAT:-1} DURATION=${DURATION:-12} bash bench/paper_case.sh "$build/src/ripples" 2>&1 | tee "$out/paper_case.txt"

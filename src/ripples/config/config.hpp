@@ -77,7 +77,7 @@ struct QuiescentConfig {
   real check_interval = 0.5; // [sqrt(d/g)] between two checks of depth and rest
   real wake_distance = 0.05; // [d] an awake grain that moved this far since the last check wakes the held grains it touches
   real wake_delay = 0.1;     // [sqrt(d/g)] the longest a held grain marked to wake waits for the next neighbour rebuild
-  real wake_load = 1;        // the change of a held grain's load, in (|its reference load| + m g), that wakes it
+  real wake_load = 5;        // the change of a held grain's load, in (|its reference load| + m g), that wakes it
   real column = 2;           // [d] width of the columns the depth is measured in
 };
 

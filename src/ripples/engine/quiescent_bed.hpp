@@ -55,7 +55,7 @@ struct QuiescentParams {
   std::uint64_t wake_delay = 100;   // [steps] the longest a marked wake waits for a rebuild
   std::uint64_t watch_every = 5;    // [steps] between two looks at the held grains' loads and touches (a contact lasts 20-50)
   real wake_distance = 0.05;  // [d] an awake grain that moved this far since the last check wakes the held grains it touches
-  real wake_load = 1;      // the change of load, in (|reference load| + m_i g), that wakes a held grain
+  real wake_load = 5;      // the change of load, in (|reference load| + m_i g), that wakes a held grain
   real column = 2;         // [d] the columns' width for the depth
 };
 

@@ -1,0 +1,130 @@
+#!/usr/bin/python3
+"""The quiescent bed against the full model: the same measurements on independent beds with the
+option and without, their means with the standard error of the scatter between beds, and the
+difference in units of its error.
+
+    /usr/bin/python3 validation/quiescent/compare.py TRANSPORT_SWEEP... [sine=SINE_SWEEP]...
+
+The arguments are the output folders of `ripples sweep` on transport.toml (and
+transport_shallow.toml) and, after `sine=`, on sine.toml. The runs are grouped by their
+[quiescent] settings and each group with the option is compared with the runs without it. Prints a Markdown report: scalars (q_s, phi_b, the reptation share, the bed's volume
+fraction, the sine mode's growth rate and speed) and profiles (phi(z), the volume fraction, the hop
+length distributions at the bed and at the upper level), each profile as chi2 per bin of the
+difference against its error and the largest |difference| / error.
+"""
+import math
+import sys
+import tomllib
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+
+QUIESCENT_KEYS = ("hold_depth", "wake_depth", "wake_load", "rest_time", "wake_distance")
+
+
+def runs(sweeps):
+    """{setting: [run folders]} of the finished runs of the sweeps; setting "off", or the
+    quiescent keys that differ between runs."""
+    out = {}
+    for sweep in sweeps:
+        for d in sorted(Path(sweep).iterdir()):
+            if not (d / "summary.toml").exists():
+                continue
+            q = tomllib.loads((d / "config.toml").read_text()).get("quiescent", {})
+            key = ("on, " + ", ".join(f"{k} = {q[k]:g}" for k in QUIESCENT_KEYS if k in q)) if q.get("enabled") else "off"
+            out.setdefault(key, []).append(d)
+    return out
+
+
+def value(x):
+    return x[0] if isinstance(x, list) else x
+
+
+def scalars(d):
+    s = tomllib.loads((d / "summary.toml").read_text())
+    r = {}
+    for key, name in [("q_s", "q_s [d sqrt(g d)]"), ("erosion_rate", "phi_b [sqrt(g d)]"),
+                      ("reptation_share", "reptation share"),
+                      ("sigma_profile", "growth rate [sqrt(g/d)]"), ("speed_profile", "speed [sqrt(g d)]")]:
+        if key in s:
+            r[name] = value(s[key])
+    with h5py.File(d / "run.h5", "r") as f:
+        g = f["diagnostics/summary"]
+        vf = g["volume_fraction"][:]
+        z_bed = float(g["z_bed"][0])
+        z = f["diagnostics/z"][:]  # the profiles' bin centres
+        inside = (z > 3) & (z < z_bed - 3)  # the bed's interior, away from the floor and the surface
+        if inside.any():
+            r["bed volume fraction"] = float(vf[inside].mean())
+    return r
+
+
+def profiles(d):
+    with h5py.File(d / "run.h5", "r") as f:
+        g = f["diagnostics/summary"]
+        return {name: g[key][:] for key, name in [("phi", "phi(z)"), ("volume_fraction", "volume fraction(z)"),
+                                                   ("psi_bed", "hop lengths at the bed"),
+                                                   ("psi_upper", "hop lengths at the upper level")]}
+
+
+def mean_se(xs):
+    xs = np.asarray(xs, dtype=float)
+    n = len(xs)
+    return xs.mean(axis=0), (xs.std(axis=0, ddof=1) / math.sqrt(n) if n > 1 else np.full_like(xs.mean(axis=0), np.nan))
+
+
+def report(sweeps, title):
+    groups = runs(sweeps)
+    print(f"### {title} ({', '.join(map(str, sweeps))})\n")
+    off = groups.pop("off", [])
+    for setting, on in sorted(groups.items()):
+        compare(off, on, setting)
+
+
+def compare(off, on, setting):
+    print(f"Quiescent bed {setting}: {len(on)} beds, against {len(off)} beds without it.\n")
+    if len(off) < 2 or len(on) < 2:
+        print("Fewer than 2 finished beds in a group: no errors yet.\n")
+        return
+    print("| quantity | without | with | difference / its error |")
+    print("| --- | --- | --- | --- |")
+    so = [scalars(d) for d in off]
+    sn = [scalars(d) for d in on]
+    for name in so[0]:
+        if not all(name in s for s in so + sn):
+            continue
+        mo, eo = mean_se([s[name] for s in so])
+        mn, en = mean_se([s[name] for s in sn])
+        z = (mn - mo) / math.hypot(eo, en) if math.hypot(eo, en) > 0 else float("nan")
+        print(f"| {name} | {mo:.4g} +- {eo:.2g} | {mn:.4g} +- {en:.2g} | {z:+.2f} |")
+    po = [profiles(d) for d in off]
+    pn = [profiles(d) for d in on]
+    for name in po[0]:
+        a = np.array([p[name] for p in po])
+        b = np.array([p[name] for p in pn])
+        mo, eo = mean_se(a)
+        mn, en = mean_se(b)
+        err = np.hypot(eo, en)
+        use = err > 0
+        if not use.any():
+            continue
+        zz = (mn - mo)[use] / err[use]
+        print(f"| {name} | {use.sum()} bins | | chi2/bin {np.mean(zz ** 2):.2f}, largest {np.max(np.abs(zz)):.2f} |")
+    print()
+
+
+def main():
+    args = sys.argv[1:]
+    if not args:
+        sys.exit(__doc__)
+    transport = [a for a in args if not a.startswith("sine=")]
+    sine = [a[len("sine="):] for a in args if a.startswith("sine=")]
+    report(transport, "Transport")
+    if sine:
+        report(sine, "One sine-bed mode")
+
+
+if __name__ == "__main__":
+    main()
