@@ -2,6 +2,8 @@
 // (docs/model.md "Contact forces"; Schwager & Poeschel, Granular Matter 9:465 (2007) for the clamp).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 
 #include "ripples/engine/simulation.hpp"
@@ -129,4 +131,24 @@ TEST(BinaryImpact, Dac12ValuesMatchModelDescription) {
   EXPECT_NEAR(m.restitution, model_restitution(5000, 4.7, 0.5), 0.01);
   EXPECT_NEAR(m.restitution, 0.86, 0.01);
   EXPECT_NEAR(m.overlap_time, binary_contact_time(5000, 4.7, 0.5), 0.03 * 0.0314);
+}
+
+// The time step's share of the restitution (time.steps_per_contact; docs/results/time_step.md):
+// e and the contact duration at 20, 30 and 50 steps per contact against the closed form, for the
+// default contact (DAC12) between two grains and against the floor. The damping term is first
+// order in dt, so the error of e scales like 1/N: within 1 % at 30 (the test above), 1.5 % at 20.
+TEST(BinaryImpact, StepsPerContactMoveTheRestitutionByLessThanTheirBound) {
+  for (const real dj : {1.0, 0.0}) {
+    const real m_eff = dj > 0 ? 0.5 : 1.0;
+    const ClampedImpact exact = clamped_impact(5000, 4.7, m_eff, 1);
+    for (const real n : {20.0, 30.0, 50.0}) {
+      const Measured m = simulate_head_on(4.7, 1, dj, 1, n);
+      std::printf("%s, %2.0f steps per contact: e = %.5f (closed form %.5f, %+.2f %%), duration %.5f (%+.2f %%)\n",
+                  dj > 0 ? "grain-grain" : "grain-floor", n, m.restitution, exact.restitution,
+                  100 * (m.restitution / exact.restitution - 1), m.overlap_time,
+                  100 * (m.overlap_time / exact.overlap_time - 1));
+      EXPECT_NEAR(m.restitution, exact.restitution, 0.3 / n * exact.restitution) << n;
+      EXPECT_NEAR(m.overlap_time, exact.overlap_time, 0.9 / n * exact.overlap_time) << n;
+    }
+  }
 }

@@ -3,11 +3,12 @@
 option and without, their means with the standard error of the scatter between beds, and the
 difference in units of its error.
 
-    /usr/bin/python3 validation/quiescent/compare.py TRANSPORT_SWEEP... [sine=SINE_SWEEP]...
+    /usr/bin/python3 validation/quiescent/compare.py [--by KEY REFERENCE] TRANSPORT_SWEEP... [sine=SINE_SWEEP]...
 
 The arguments are the output folders of `ripples sweep` on transport.toml (and
 transport_shallow.toml) and, after `sine=`, on sine.toml. The runs are grouped by their
-[quiescent] settings and each group with the option is compared with the runs without it. Prints a Markdown report: scalars (q_s, phi_b, the reptation share, the bed's volume
+[quiescent] settings and each group with the option is compared with the runs without it; with
+`--by time.steps_per_contact 30`, by that key, each group against the runs at the value 30. Prints a Markdown report: scalars (q_s, phi_b, the reptation share, the bed's volume
 fraction, the sine mode's growth rate and speed) and profiles (phi(z), the volume fraction, the hop
 length distributions at the bed and at the upper level), each profile as chi2 per bin of the
 difference against its error and the largest |difference| / error.
@@ -24,17 +25,25 @@ import numpy as np
 QUIESCENT_KEYS = ("hold_depth", "wake_depth", "wake_load", "rest_time", "wake_distance")
 
 
-def runs(sweeps):
-    """{setting: [run folders]} of the finished runs of the sweeps; setting "off", or the
-    quiescent keys that differ between runs."""
+def setting(cfg, by):
+    """The group of a run: by a config key ("time.steps_per_contact = 30"), or by default by its
+    [quiescent] settings ("off", or "on, hold_depth = 6, ...")."""
+    q = cfg.get("quiescent", {})
+    if by:
+        table, key = by.split(".")
+        return f"{by} = {cfg.get(table, {}).get(key):g}" + (", quiescent bed on" if q.get("enabled") else "")
+    return ("on, " + ", ".join(f"{k} = {q[k]:g}" for k in QUIESCENT_KEYS if k in q)) if q.get("enabled") else "off"
+
+
+def runs(sweeps, by=None):
+    """{setting: [run folders]} of the finished runs of the sweeps."""
     out = {}
     for sweep in sweeps:
         for d in sorted(Path(sweep).iterdir()):
             if not (d / "summary.toml").exists():
                 continue
-            q = tomllib.loads((d / "config.toml").read_text()).get("quiescent", {})
-            key = ("on, " + ", ".join(f"{k} = {q[k]:g}" for k in QUIESCENT_KEYS if k in q)) if q.get("enabled") else "off"
-            out.setdefault(key, []).append(d)
+            cfg = tomllib.loads((d / "config.toml").read_text())
+            out.setdefault(setting(cfg, by), []).append(d)
     return out
 
 
@@ -75,20 +84,22 @@ def mean_se(xs):
     return xs.mean(axis=0), (xs.std(axis=0, ddof=1) / math.sqrt(n) if n > 1 else np.full_like(xs.mean(axis=0), np.nan))
 
 
-def report(sweeps, title):
-    groups = runs(sweeps)
+def report(sweeps, title, by=None, reference=None):
+    """Every group against the reference group: "off", or with --by the group of `reference`."""
+    groups = runs(sweeps, by)
     print(f"### {title} ({', '.join(map(str, sweeps))})\n")
-    off = groups.pop("off", [])
-    for setting, on in sorted(groups.items()):
-        compare(off, on, setting)
+    ref = "off" if not by else f"{by} = {reference}"
+    off = groups.pop(ref, [])
+    for name, on in sorted(groups.items()):
+        compare(off, on, name, ref)
 
 
-def compare(off, on, setting):
-    print(f"Quiescent bed {setting}: {len(on)} beds, against {len(off)} beds without it.\n")
+def compare(off, on, name, ref):
+    print(f"{name}: {len(on)} beds, against {len(off)} beds with {ref}.\n")
     if len(off) < 2 or len(on) < 2:
         print("Fewer than 2 finished beds in a group: no errors yet.\n")
         return
-    print("| quantity | without | with | difference / its error |")
+    print(f"| quantity | {ref} | {name} | difference / its error |")
     print("| --- | --- | --- | --- |")
     so = [scalars(d) for d in off]
     sn = [scalars(d) for d in on]
@@ -119,11 +130,14 @@ def main():
     args = sys.argv[1:]
     if not args:
         sys.exit(__doc__)
+    by = reference = None
+    if args[0] == "--by":
+        by, reference, args = args[1], args[2], args[3:]
     transport = [a for a in args if not a.startswith("sine=")]
     sine = [a[len("sine="):] for a in args if a.startswith("sine=")]
-    report(transport, "Transport")
+    report(transport, "Transport", by, reference)
     if sine:
-        report(sine, "One sine-bed mode")
+        report(sine, "One sine-bed mode", by, reference)
 
 
 if __name__ == "__main__":
