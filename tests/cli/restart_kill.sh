@@ -6,6 +6,7 @@ set -eu
 ripples=$1 data=$2
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 export OMP_NUM_THREADS=1
+RANDOM=7  # the same kill delays every run (where they fall still depends on the machine's speed)
 cp "$data/cli/restart_case.toml" "$work/case.toml"
 "$ripples" bed "$data/cli/small_bed.toml" -o "$work/bed.h5" > "$work/log" 2>&1 || { cat "$work/log"; exit 1; }
 (cd "$work" && "$ripples" run case.toml -o ref > ref.log 2>&1) || { cat "$work/ref.log"; exit 1; }
@@ -35,7 +36,12 @@ pid=$!
 kills=0
 for i in 1 2 3 4 5 6 7 8; do
   # The first kill only once a checkpoint exists (before it there is nothing to resume).
-  while [ ! -e k/checkpoint.h5 ]; do sleep 0.05; done
+  waited=0
+  while [ ! -e k/checkpoint.h5 ]; do  # the run may die or hang before its first checkpoint: say so
+    kill -0 "$pid" 2>/dev/null || { echo "the run ended before its first checkpoint:"; tail -5 k.log; exit 1; }
+    waited=$((waited + 1)); [ "$waited" -lt 1200 ] || { echo "no checkpoint after 60 s"; kill -9 "$pid"; exit 1; }
+    sleep 0.05
+  done
   sleep "0.$((RANDOM % 8 + 1))$((RANDOM % 10))"
   if kill -9 "$pid" 2>/dev/null; then kills=$((kills + 1)); fi
   wait "$pid" 2>/dev/null || true

@@ -18,7 +18,12 @@ for sig in INT TERM; do
   rm -rf s
   "$ripples" run case.toml -o s > s.log 2>&1 &
   pid=$!
-  while [ ! -e s/checkpoint.h5 ]; do sleep 0.05; done
+  waited=0
+  while [ ! -e s/checkpoint.h5 ]; do  # the run may die or hang before its first checkpoint: say so
+    kill -0 "$pid" 2>/dev/null || { echo "the run ended before its first checkpoint:"; tail -5 s.log; exit 1; }
+    waited=$((waited + 1)); [ "$waited" -lt 1200 ] || { echo "no checkpoint after 60 s"; kill -9 "$pid"; exit 1; }
+    sleep 0.05
+  done
   sleep 0.7
   kill -$sig "$pid"
   rc=0; wait "$pid" || rc=$?
