@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Bad input beyond bad configs: config files that are missing, unreadable or not
-# TOML; output that cannot be written (read-only folders, a full disk, /dev/full); bed files and
+# TOML; sweep files, threshold files and the studies' numeric options; output that cannot be written (read-only folders, a full disk, /dev/full); bed files and
 # checkpoints that are missing, corrupt, truncated or unsealed. Each must stop with a non-zero exit code (2: the config or
 # the command line, 3: the run) and a message naming what is wrong, never a crash (134, 139) or
 # a hang. Cases that need root (mount, mknod) or a non-root user (chmod) say why they are skipped.
@@ -215,6 +215,55 @@ if check checkpoint_written 0 "done: " "$ripples" run ckpt.toml && [ -f ckpt_run
 else
   fail_case checkpoint_cases "the run that writes the checkpoint failed"
 fi
+
+# ---- Sweep files and the studies' options: refused with exit 2 before anything runs, naming the
+# key or the option (no run folder is made).
+printf '[grid]\n"wind.u_star" = 4\n' > sw_scalar.toml
+check sweep_grid_scalar 2 "sw_scalar.toml: grid.wind.u_star: expected a non-empty array of values" \
+  "$ripples" sweep sw_scalar.toml -o sw_scalar
+printf '[grid]\n"wind.u_star" = []\n' > sw_empty.toml
+check sweep_grid_empty 2 "grid.wind.u_star: expected a non-empty array of values" "$ripples" sweep sw_empty.toml -o sw_empty
+printf '[grid]\n"wind.nope" = [1]\n' > sw_key.toml
+check sweep_unknown_key 2 "sweep run 000_nope=1: .*unknown key 'wind.nope'" "$ripples" sweep sw_key.toml -o sw_key
+printf '[[run]]\n"domain.lx" = -1\n' > sw_range.toml
+check sweep_out_of_range 2 "sweep run 000_lx=-1: .*domain.lx = -1: must be > 0" "$ripples" sweep sw_range.toml -o sw_range
+printf 'jobs = 0\n[set]\n"time.duration" = 1\n' > sw_jobs.toml
+check sweep_jobs 2 "sw_jobs.toml: jobs: expected an integer >= 1" "$ripples" sweep sw_jobs.toml -o sw_jobs
+printf 'cases = "x.toml"\n' > sw_top.toml
+check sweep_top_key 2 "unknown key 'cases' \\(allowed: case, jobs, set, grid, run\\)" "$ripples" sweep sw_top.toml -o sw_top
+printf 'case = "missing.toml"\n' > sw_case.toml
+check sweep_missing_case 2 "case file .*missing.toml: cannot read: no such file" "$ripples" sweep sw_case.toml -o sw_case
+printf 'not toml [[' > sw_syntax.toml
+check sweep_syntax 2 "sw_syntax.toml: TOML syntax error at line 1" "$ripples" sweep sw_syntax.toml -o sw_syntax
+for d in sw_scalar sw_empty sw_key sw_range sw_jobs sw_top sw_case sw_syntax; do
+  if [ -e "$d" ]; then fail_case "sweep_$d" "the refused sweep made its folder"; fi
+done
+check option_not_a_number 2 "Could not convert: --duration = abc" "$ripples" run --duration abc
+check option_negative_duration 2 "time.duration = -5: must be >= 0" "$ripples" run --duration -5 -o neg
+check option_nan_duration 2 "time.duration = nan: must be a finite number" "$ripples" run --duration nan -o nan
+check option_jobs_not_a_number 2 "Could not convert: -j = x|--jobs" "$ripples" sweep sw_jobs.toml -o sw_j -j x
+check threshold_one_wind 2 "give at least two values of --u-star" "$ripples" threshold -o th1 --u-star 4
+check threshold_twice_one_wind 2 "--u-star lists 4 twice" "$ripples" threshold -o th2 --u-star 4 5 4
+check threshold_negative_wind 2 "wind.u_star = -1: must be >= 0" "$ripples" threshold -o th3 --u-star -1 2
+check dispersion_mode_zero 2 "bed.wavenumber_mode = 0: must be >= 1" "$ripples" dispersion -o di1 --modes 0 2 3
+check dispersion_too_few_modes 2 "give at least three --modes" "$ripples" dispersion -o di2 --modes 2 3
+for d in th1 th2 th3 di1 di2; do
+  if [ -e "$d/summary.csv" ]; then fail_case "$d" "the refused study ran"; fi
+done
+
+# Threshold files (wind.threshold_file): missing, not one, or measured for another (s, R).
+printf 'density_ratio = 500\nreynolds = 22\n' > th_nokey.toml
+printf 'u_threshold = "a"\n' > th_type.toml
+printf 'u_threshold = [1.3, 0.1]\ndensity_ratio = 100\nreynolds = 22\n' > th_other.toml
+for f in th_nokey th_type th_other th_missing; do
+  printf '[wind]\nu_star_over_threshold = 3\nthreshold_file = "%s.toml"\n[time]\nduration = 0.1\n' "$f" > "c_$f.toml"
+done
+check threshold_file_no_key 2 "th_nokey.toml\": not a threshold file \\(needs density_ratio, reynolds, u_threshold" \
+  "$ripples" run c_th_nokey.toml -o o1
+check threshold_file_wrong_type 2 "th_type.toml\": not a threshold file" "$ripples" run c_th_type.toml -o o2
+check threshold_file_other_case 2 "measured at density_ratio = 100, reynolds = 22, but this case has density_ratio = 500" \
+  "$ripples" run c_th_other.toml -o o3
+check threshold_file_missing 2 "th_missing.toml: cannot read: no such file" "$ripples" run c_th_missing.toml -o o4
 
 # A given time.dt longer than the contact time of the grains themselves (explicit grains smaller
 # than grain_size.diameter_min, which the configuration check alone cannot see): refused before a

@@ -44,6 +44,12 @@ int run_threshold(const std::string& case_file, const std::string& dir, const st
   std::vector<std::pair<std::string, std::string>> fixed = {{"wind.shields", "0"}, {"wind.u_star_over_threshold", "0"}};
   if (duration) fixed.emplace_back("time.duration", fmt::format("{:.17g}", *duration));
   if (u_stars.size() < 2) throw ConfigError("threshold: give at least two values of --u-star");
+  for (std::size_t a = 0; a < u_stars.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b)
+      if (u_stars[a] == u_stars[b])
+        throw ConfigError(fmt::format("threshold: --u-star lists {} twice: each value is one run (several beds at one "
+                                      "wind: ripples sweep with bed.seed)",
+                                      u_stars[a]));
   if (spin_up) {
     // One run at the spin-up wind; every run then starts from its final state, in transport, so
     // that u_* below the static threshold (where a bed at rest never moves) still measure q_s.
