@@ -101,6 +101,7 @@ const std::vector<std::string> kAllKeys = {"domain.lx",
                                            "checks.max_overlap",
                                            "diagnostics.enabled",
                                            "diagnostics.every",
+                                           "diagnostics.volume_every",
                                            "diagnostics.dz",
                                            "diagnostics.level_min",
                                            "diagnostics.level_max",
@@ -301,7 +302,7 @@ Config every_key_changed() {
   c.output.track_interval = 0.02;
   c.output.profile_interval = 0.25;
   c.output.average_start = 30;
-  c.diagnostics = {false, 7, 0.3, -2.5, 10.5, 0.25, 6, 2.5, 0.2, 3, 1.5};
+  c.diagnostics = {false, 7, 3, 0.3, -2.5, 10.5, 0.25, 6, 2.5, 0.2, 3, 1.5};
   c.output.checkpoint_interval = 2.5;
   c.output.checkpoint_wall_interval = 30;
   c.checks = {50, 0.4};

@@ -100,9 +100,16 @@ class Reference {
       xbelow_[now * nx_ + xb] += vol * g.vx[i] * dt;
       xvol_[now * nx_ + xb] += vol * dt;
     }
-    std::vector<real> vf(nz_, 0);
-    accumulate_volume_fraction(g, p_.lx, p_.dz, true, [&](std::size_t i) { return g.z[i]; }, vf);
-    for (std::size_t b = 0; b < nz_; ++b) vf_[b] += vf[b] * dt;
+    // The volume fraction at every volume_every-th sample, weighted by the time since the last.
+    vf_wait_ += dt;
+    if (++vf_count_ == p_.volume_every) {
+      std::vector<real> vf(nz_, 0);
+      accumulate_volume_fraction(g, p_.lx, p_.dz, true, [&](std::size_t i) { return g.z[i]; }, vf);
+      for (std::size_t b = 0; b < nz_; ++b) vf_[b] += vf[b] * vf_wait_;
+      vf_weight_ += vf_wait_;
+      vf_wait_ = 0;
+      vf_count_ = 0;
+    }
     q /= p_.phi_b * p_.lx;
     q_sum_ += q * dt;
     duration_ += dt;
@@ -140,7 +147,7 @@ class Reference {
     for (std::size_t k = 0; k < nz_; ++k) {
       b.phi[k] = phi_[k] * prof;
       b.flux[k] = flux_[k] * prof;
-      b.volume_fraction[k] = vf_[k] / T;
+      b.volume_fraction[k] = vf_[k] / (vf_weight_ > 0 ? vf_weight_ : std::nan(""));
       b.collisions[k] = coll_[k] / (area * p_.dz * T);
     }
     const real rate = 1 / (p_.phi_b * area * T);
@@ -189,6 +196,7 @@ class Reference {
       for (std::size_t j = 0; j < nx_; ++j) out[j] = (cum[j] / (dx_ * 1) - tot / (p_.lx * 1)) / (p_.phi_b * T);
     }
     duration_ = q_sum_ = 0;
+    vf_weight_ = 0;
     samples_ = 0;
     for (const auto& [name, v] : sums(*this)) std::fill(v->begin(), v->end(), 0);
     return b;
@@ -203,6 +211,9 @@ class Reference {
     s.put("duration", duration_);
     s.put("q_sum", q_sum_);
     s.put("samples", static_cast<std::uint64_t>(samples_));
+    s.put("volume_pending", vf_wait_);
+    s.put("volume_time", vf_weight_);
+    s.put("volume_phase", static_cast<std::uint64_t>(vf_count_));
     for (const auto& [name, v] : sums(*this)) s.put(name, std::span<const real>(*v));
   }
 
@@ -216,6 +227,9 @@ class Reference {
     duration_ = s.get_real("duration");
     q_sum_ = s.get_real("q_sum");
     samples_ = static_cast<std::size_t>(s.get_uint("samples"));
+    vf_wait_ = s.get_real("volume_pending");
+    vf_weight_ = s.get_real("volume_time");
+    vf_count_ = static_cast<std::size_t>(s.get_uint("volume_phase"));
     for (const auto& [name, v] : sums(*this)) s.get(name, *v, v->size());
   }
 
@@ -289,6 +303,8 @@ class Reference {
   std::vector<real> x_up_, apex_;
   real duration_ = 0, q_sum_ = 0;
   std::size_t samples_ = 0;
+  real vf_wait_ = 0, vf_weight_ = 0;
+  std::size_t vf_count_ = 0;
   std::vector<real> phi_, flux_, vf_, coll_, psi_, hop_h_, short_, ero_, dep_, hop_flux_, hops_;
   std::vector<real> xero_, xdep_, xhflux_, xbelow_, xvol_;
 };
@@ -480,6 +496,14 @@ TEST(TransportDiagnosticsReference, UnevenLevelsAndBinsGiveTheSameBlocksBitForBi
   c.p.lx = 11.7, c.p.x_bin = 20, c.p.dz = 0.3, c.p.level_min = -0.7, c.p.level_step = 0.37, c.p.levels = 33;
   c.p.reptation_height = 1.1;
   c.grains = 200, c.fixed = 5, c.seed = 11, c.samples = 1500;
+  run_case(c);
+}
+
+TEST(TransportDiagnosticsReference, VolumeFractionEveryFifthSampleGivesTheSameBlocksBitForBit) {
+  Case c;
+  c.p = base_params();
+  c.p.volume_every = 5;
+  c.grains = 300, c.fixed = 20, c.seed = 8, c.samples = 1500;
   run_case(c);
 }
 

@@ -166,12 +166,14 @@ real TransportDiagnostics::sample(const Grains& g, real dt) {
   if (n != x_prev_.size()) throw std::invalid_argument("TransportDiagnostics::sample: the number of grains changed");
   const real inv_dz = 1 / p_.dz;
   const auto nbins = static_cast<std::ptrdiff_t>(nz_);
-  std::fill(vf_tmp_.begin(), vf_tmp_.end(), 0);
+  vf_pending_ += dt;
+  const bool volume = ++vf_phase_ >= p_.volume_every;
+  if (volume) std::fill(vf_tmp_.begin(), vf_tmp_.end(), 0);
   real q = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const real vol = volume_of(g.radius[i]);
     const std::size_t xb = x_bin_of(g.x[i]);
-    {  // The volume fraction, fixed grains too, as accumulate_volume_fraction (analysis/bed_profile.hpp) sums it
+    if (volume) {  // The volume fraction, fixed grains too, as accumulate_volume_fraction (analysis/bed_profile.hpp) sums it
       const real zc = g.z[i], r = g.radius[i];
       const std::ptrdiff_t k0 = floor_index(by_dz_.of(zc - r)), k1 = floor_index(by_dz_.of(zc + r));
       for (std::ptrdiff_t k = k0 > 0 ? k0 : 0; k <= k1 && k < nbins; ++k)
@@ -218,7 +220,12 @@ real TransportDiagnostics::sample(const Grains& g, real dt) {
     xvol_[now * nx_ + xb] += vol * dt;
   }
   const real bin_volume = p_.lx * kBoxThickness * p_.dz;
-  for (std::size_t b = 0; b < nz_; ++b) vf_[b] += vf_tmp_[b] / bin_volume * dt;
+  if (volume) {
+    for (std::size_t b = 0; b < nz_; ++b) vf_[b] += vf_tmp_[b] / bin_volume * vf_pending_;
+    vf_time_ += vf_pending_;
+    vf_pending_ = 0;
+    vf_phase_ = 0;
+  }
   q /= p_.phi_b * p_.lx;
   q_sum_ += q * dt;
   duration_ += dt;
@@ -262,7 +269,7 @@ DiagnosticsBlock TransportDiagnostics::take_block() {
   for (std::size_t k = 0; k < nz_; ++k) {
     b.phi[k] = phi_[k] * prof;
     b.flux[k] = flux_[k] * prof;
-    b.volume_fraction[k] = vf_[k] / T;
+    b.volume_fraction[k] = vf_[k] / (vf_time_ > 0 ? vf_time_ : kNaN);
     b.collisions[k] = coll_[k] / (area * p_.dz * T);
   }
   const real rate = 1 / (p_.phi_b * area * T);
@@ -315,6 +322,7 @@ DiagnosticsBlock TransportDiagnostics::take_block() {
     for (std::size_t j = 0; j < nx_; ++j) out[j] = (cum[j] / (dx_ * kBoxThickness) - tot / (p_.lx * kBoxThickness)) / (p_.phi_b * T);
   }
   duration_ = q_sum_ = 0;
+  vf_time_ = 0;  // (vf_pending_ carries over: the next block's first volume sample stands for it)
   samples_ = 0;
   for (const auto& [name, v] : sums(*this)) std::fill(v->begin(), v->end(), 0);
   return b;
@@ -344,6 +352,9 @@ void TransportDiagnostics::save_state(StateOut& s) const {
   s.put("apex", std::span<const real>(apex));
   s.put("duration", duration_);
   s.put("q_sum", q_sum_);
+  s.put("volume_pending", vf_pending_);
+  s.put("volume_time", vf_time_);
+  s.put("volume_phase", static_cast<std::uint64_t>(vf_phase_));
   s.put("samples", static_cast<std::uint64_t>(samples_));
   for (const auto& [name, v] : sums(*this)) s.put(name, std::span<const real>(*v));
 }
@@ -363,6 +374,15 @@ void TransportDiagnostics::load_state(const StateIn& s) {
   for (std::size_t i = 0; i < n; ++i) top_[i] = below_[i] > 0 ? seg_[i * L + below_[i] - 1] : kNaN;
   duration_ = s.get_real("duration");
   q_sum_ = s.get_real("q_sum");
+  if (s.has("volume_time")) {
+    vf_pending_ = s.get_real("volume_pending");
+    vf_time_ = s.get_real("volume_time");
+    vf_phase_ = static_cast<std::size_t>(s.get_uint("volume_phase"));
+  } else {  // written by a build that sampled the volume fraction at every sample
+    vf_pending_ = 0;
+    vf_time_ = duration_;
+    vf_phase_ = 0;
+  }
   samples_ = static_cast<std::size_t>(s.get_uint("samples"));
   for (const auto& [name, v] : sums(*this)) s.get(name, *v, v->size());
 }

@@ -61,6 +61,9 @@ struct TransportDiagnosticsParams {
   real height_min = 0.01, height_max = 1e3;  // [d]
   std::size_t height_bins = 50;
   real x_bin = 2;  // [d] bin width along x (rounded to a whole number of bins in lx)
+  // The volume fraction profile (exact sphere-slab volumes, the costliest part of a sample) at
+  // every volume_every-th sample, each weighted by the time since the previous one.
+  std::size_t volume_every = 1;
   real level(std::size_t k) const { return level_min + static_cast<real>(k) * level_step; }
 };
 
@@ -182,6 +185,10 @@ class TransportDiagnostics {
   }
   // Block sums.
   real duration_ = 0, q_sum_ = 0;
+  // The volume fraction's samples: the time since the last one (its weight at the next), the sum
+  // of the weights in this block, the samples since the last one.
+  real vf_pending_ = 0, vf_time_ = 0;
+  std::size_t vf_phase_ = 0;
   std::size_t samples_ = 0;
   std::vector<real> phi_, flux_, vf_, vf_tmp_, coll_, psi_, hop_h_, short_, ero_, dep_, hop_flux_, hops_;
   // Along x: xbelow_ is by the number of levels at or below the grain ((levels + 1) x Nx), summed

@@ -307,6 +307,8 @@ template <class V, Is<DiagnosticsConfig> S>
 void fields(V& v, S& s) {
   v.field("enabled", s.enabled, {any, "-", "record the transport diagnostics (with the wind)"});
   v.field("every", s.every, {at_least(1), "-", "DEM steps between two diagnostic samples"});
+  v.field("volume_every", s.volume_every,
+          {at_least(1), "-", "diagnostic samples between two samples of the volume fraction profile"});
   v.field("dz", s.dz, {positive, "d", "bin height of the vertical profiles"});
   v.field("level_min", s.level_min, {any, "d", "lowest hop level, from the initial bed surface"});
   v.field("level_max", s.level_max, {any, "d", "highest hop level, from the initial bed surface"});

@@ -146,6 +146,7 @@ struct OutputConfig {
 struct DiagnosticsConfig {
   bool enabled = true;
   std::uint64_t every = 5;          // DEM steps between two samples (crossings, profiles)
+  std::uint64_t volume_every = 5;   // samples between two samples of the volume fraction profile
   real dz = 0.25;                   // [d] bin height of the profiles phi(z), volume fraction, P_coll
   real level_min = -3;              // [d] lowest hop level, from the initial bed surface
   real level_max = 12;              // [d] highest hop level

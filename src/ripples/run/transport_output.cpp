@@ -35,6 +35,7 @@ TransportDiagnosticsParams make_diagnostics_params(const Config& cfg, real phi_b
   p.levels = static_cast<std::size_t>(std::floor((d.level_max - d.level_min) / d.level_step + 1e-9)) + 1;
   p.reptation_height = d.reptation_height;
   p.x_bin = d.x_bin;
+  p.volume_every = static_cast<std::size_t>(d.volume_every);
   return p;
 }
 
