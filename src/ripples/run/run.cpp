@@ -1,6 +1,8 @@
 #include "ripples/setup/params.hpp"
 #include "ripples/run/run.hpp"
 
+#include "ripples/config/toml_file.hpp"
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -557,6 +559,12 @@ RunResult resume_case(const std::string& dir, std::optional<real> duration, cons
   const real t_ckpt = root.get_real("time");
   const std::uint64_t threads = root.get_uint("threads");
   Config saved = parse_config(saved_toml, ckpt_path + ": /config", folder.string());
+  // Keys added after the run started are absent from its configuration: it goes on as it began
+  // (their defaults are those of the older behaviour, except these).
+  auto started_before_key = [](const std::string& text, std::string_view key) { return text.find(key) == std::string::npos; };
+  if (started_before_key(saved_toml, "volume_every")) saved.diagnostics.volume_every = 1;
+  if (started_before_key(read_text_file(folder / "config.toml", ""), "volume_every"))
+    cfg.diagnostics.volume_every = 1;
   if (duration) cfg.time.duration = *duration;
   validate(cfg);
   if (cfg.time.duration + 1e-9 < t_ckpt)
