@@ -265,6 +265,10 @@ check threshold_file_other_case 2 "measured at density_ratio = 100, reynolds = 2
   "$ripples" run c_th_other.toml -o o3
 check threshold_file_missing 2 "th_missing.toml: cannot read: no such file" "$ripples" run c_th_missing.toml -o o4
 
+# Per-grain skins in a box too short for their cells: narrowed, said, and the run goes on.
+printf '[domain]\nlx = 8\n[bed]\ncount = 30\n[neighbor]\nskin_max = 2\n[time]\nduration = 0.2\n[wind]\nenabled = false\n[output]\nsnapshot_interval = 0\n' > narrow.toml
+check skin_max_narrowed 0 "neighbor.skin_max = 2 d narrowed to 1.467 d: the cell grid needs 3 columns" "$ripples" run narrow.toml -o narrow
+
 # A given time.dt longer than the contact time of the grains themselves (explicit grains smaller
 # than grain_size.diameter_min, which the configuration check alone cannot see): refused before a
 # step, exit 2. (time.dt = 0.5 against the size distribution: tests/data/cli/bad/.)

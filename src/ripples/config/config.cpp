@@ -874,15 +874,15 @@ void check_quiescent(const QuiescentConfig& q) {
 }
 
 void check_box(const Config& cfg) {
+  // (Per-grain skins up to neighbor.skin_max are narrowed to what the box holds: make_sim_params.)
   const auto [diameter, key] = largest_grain(cfg);
-  const real skin = std::max(cfg.neighbor.skin, cfg.neighbor.skin_max);
+  const real skin = cfg.neighbor.skin;
   const real needed = 3 * (diameter + skin);
   if (cfg.domain.lx < needed) {
     config_fail(
         "domain.lx = {} is too small: the neighbour cell grid needs 3 columns of ({} + "
-        "{}) = 3 * ({} + {}) = {:.6g}",
-        cfg.domain.lx, key, cfg.neighbor.skin_max > cfg.neighbor.skin ? "neighbor.skin_max" : "neighbor.skin",
-        diameter, skin, needed);
+        "neighbor.skin) = 3 * ({} + {}) = {:.6g}",
+        cfg.domain.lx, key, diameter, skin, needed);
   }
 }
 

@@ -239,6 +239,11 @@ class Driver {
     else
       fmt::print(stderr, "[run] {} grains, dt = {:.4g} sqrt(d/g), {} steps to t = {}\n", n_grains, dt, nsteps,
                  cfg_.time.duration);
+    if (cfg_.neighbor.skin_max > cfg_.neighbor.skin && sim_->params().skin_max < cfg_.neighbor.skin_max)
+      fmt::print(stderr,
+                 "[run] neighbor.skin_max = {} d narrowed to {:.4g} d: the cell grid needs 3 columns of (largest "
+                 "grain + skin) in domain.lx = {}\n",
+                 cfg_.neighbor.skin_max, sim_->params().skin_max, cfg_.domain.lx);
     ProgressMeter meter("run", cfg_.output.progress_interval);
     const auto t0 = Clock::now();
     last_wall_checkpoint_ = t0;

@@ -42,7 +42,13 @@ SimParams make_sim_params(const Config& cfg, const Grains& g) {
   p.box = {cfg.domain.lx, kBoxThickness, cfg.domain.height};
   p.dt = choose_time_step(cfg, g);
   p.skin = cfg.neighbor.skin;
-  p.skin_max = cfg.neighbor.skin_max;
+  // The cells are sized for the largest skin: in a box too short for 3 columns of (D + skin_max),
+  // the per-grain skins are narrowed to what it holds (never below the one skin, which the
+  // configuration's check guarantees fits).
+  real dmax = cfg.grain_size.diameter_max;
+  for (real r : g.radius) dmax = std::max(dmax, 2 * r);
+  p.skin_max = std::min(cfg.neighbor.skin_max, cfg.domain.lx / 3 - dmax);
+  if (p.skin_max <= p.skin) p.skin_max = 0;  // no room above the one skin: one skin for all
   p.skin_time = cfg.neighbor.skin_time;
   p.sort_every = cfg.neighbor.sort_every;
   p.contact = {cfg.contact.kn, cfg.contact.gamma_n, cfg.contact.kt, cfg.contact.gamma_t,
