@@ -71,11 +71,19 @@ def scalars(d):
 
 
 def profiles(d):
+    """The profiles; phi(z) and the volume fraction from 3 d under the bed level up (the transport
+    layer), and phi(z) deeper down apart (there it is the upward speed of the bed's vibrations,
+    which held grains do not have)."""
     with h5py.File(d / "run.h5", "r") as f:
         g = f["diagnostics/summary"]
-        return {name: g[key][:] for key, name in [("phi", "phi(z)"), ("volume_fraction", "volume fraction(z)"),
-                                                   ("psi_bed", "hop lengths at the bed"),
-                                                   ("psi_upper", "hop lengths at the upper level")]}
+        z = f["diagnostics/z"][:]
+        z_bed = float(g["z_bed"][0])
+        top = z >= z_bed - 3
+        deep = (z < z_bed - 3) & (z > 1)
+        return {"phi(z), z > z_bed - 3": g["phi"][:][top], "volume fraction(z), z > z_bed - 3": g["volume_fraction"][:][top],
+                "volume fraction(z), below": g["volume_fraction"][:][deep][::-1],
+                "phi(z), 1 < z < z_bed - 3": g["phi"][:][deep][::-1],
+                "hop lengths at the bed": g["psi_bed"][:], "hop lengths at the upper level": g["psi_upper"][:]}
 
 
 def mean_se(xs):
@@ -113,8 +121,10 @@ def compare(off, on, name, ref):
     po = [profiles(d) for d in off]
     pn = [profiles(d) for d in on]
     for name in po[0]:
-        a = np.array([p[name] for p in po])
-        b = np.array([p[name] for p in pn])
+        # (the height profiles reach bed surface + 200 d: their lengths differ by a few bins)
+        n = min(len(p[name]) for p in po + pn)
+        a = np.array([p[name][:n] for p in po])
+        b = np.array([p[name][:n] for p in pn])
         mo, eo = mean_se(a)
         mn, en = mean_se(b)
         err = np.hypot(eo, en)
