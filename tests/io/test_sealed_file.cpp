@@ -182,9 +182,9 @@ TEST_P(SealedFile, AFlippedByteAnywhereIsRefused) {
       {15, "no ripples header"},  // magic
       {16, "ripples header version"},
       {23, "ripples header version"},
-      {24, "is "},
-      {26, "is truncated"},  // the length: too short or too long
-      {31, "is truncated"},
+      {24, nullptr},  // the length (bytes 24-31, little endian): the message follows from the new length
+      {26, nullptr},
+      {31, nullptr},
       {32, "checksum mismatch"},  // the digest
       {63, "checksum mismatch"},
       {64, "reserved"},  // the reserved zeros
@@ -204,7 +204,15 @@ TEST_P(SealedFile, AFlippedByteAnywhereIsRefused) {
       std::vector<std::uint8_t> b = good;
       b[c.at] ^= mask;
       write_bytes(path, b);
-      expect_refused(path, c.problem);
+      if (c.problem) {
+        expect_refused(path, c.problem);
+        continue;
+      }
+      std::uint64_t length = 0;
+      for (int k = 7; k >= 0; --k) length = (length << 8) | b[24 + static_cast<std::size_t>(k)];
+      expect_refused(path, length <= u   ? "no more than the header itself"
+                           : length > n ? fmt::format("is truncated: {} of {} bytes", n, length)
+                                        : fmt::format("is corrupt: {} bytes, but its ripples header says {}", n, length));
     }
 }
 

@@ -50,7 +50,7 @@ TEST_P(TerminalVelocity, FallingGrainReachesTheClosedForm) {
   const auto [s, reynolds] = GetParam();
   const real w = model_terminal_velocity(s, reynolds);
   // Relaxation time of the fall ~ w / g (the drag balances the weight at w): after 12 of them
-  // the speed is within 1e-5 of w, far inside the 1 % asked.
+  // the speed is within e^-12 = 6e-6 of w (the run gives < 1e-6): asked within 1e-5.
   const real duration = 12 * w + 5;
   const real height = 0.5 * w * w + w * duration + 100;
   Grains g;
@@ -58,7 +58,7 @@ TEST_P(TerminalVelocity, FallingGrainReachesTheClosedForm) {
   Simulation sim(std::move(g), tall_box(height));
   sim.enable_wind(wind_settings(still_air(s, reynolds)), 1, 0);
   while (sim.time() < duration) sim.step();
-  EXPECT_NEAR(-sim.grains().vz[0], w, 0.01 * w) << "s " << s << " R " << reynolds;
+  EXPECT_NEAR(-sim.grains().vz[0], w, 1e-5 * w) << "s " << s << " R " << reynolds;
   EXPECT_NEAR(sim.grains().vx[0], 0, 1e-12);
 }
 
