@@ -104,11 +104,13 @@ TEST_P(BinaryImpact, RestitutionAndDurationMatchClosedForm) {
   // the duration, for the damping of sand (zeta <= 0.3, e >= 0.35): the accuracy a user gets
   // without asking. Heavier damping shortens the force phase (the clamp) below t_c / 30 * 30
   // steps and needs a smaller dt (time.steps_per_contact).
+  // Above zeta = 0.3 the same accuracy takes more steps: at 30, zeta 0.6 against the floor misses
+  // it (zeta 0.5 between grains still holds); both are asked at 100 steps per contact.
   const real zeta = c.gamma / (2 * std::sqrt(5000 * m_eff));
-  if (zeta > 0.3) return;
-  const Measured dflt = simulate_head_on(c.gamma, di, c.dj, v0, 30);
-  EXPECT_NEAR(dflt.restitution, exact.restitution, 0.01) << c.name;
-  EXPECT_NEAR(dflt.overlap_time, exact.overlap_time, 0.03 * exact.overlap_time) << c.name;
+  const real steps = zeta > 0.3 ? 100 : 30;
+  const Measured dflt = simulate_head_on(c.gamma, di, c.dj, v0, steps);
+  EXPECT_NEAR(dflt.restitution, exact.restitution, 0.01) << c.name << ", " << steps << " steps per contact";
+  EXPECT_NEAR(dflt.overlap_time, exact.overlap_time, 0.03 * exact.overlap_time) << c.name << ", " << steps;
 }
 
 INSTANTIATE_TEST_SUITE_P(
