@@ -162,3 +162,43 @@ TEST(SavedBed, RestartWithItsContactHistoryStaysAtRest) {
   };
   EXPECT_GT(median(slumped), 2 * median(held));
 }
+
+// The poured bed's grain sizes: uniform in [diameter_min, diameter_max] (Kolmogorov-Smirnov
+// against the uniform law: at 720 grains the 1 % critical value is 1.63 / sqrt(720) = 0.061), or
+// all of one size with distribution = "mono".
+TEST(PouredBed, GrainSizesFollowTheDistribution) {
+  Config cfg = small_bed(FloorKind::rough);
+  cfg.grain_size.diameter_min = 0.7;
+  cfg.grain_size.diameter_max = 1.3;
+  const Grains bed = pour_bed(cfg, nullptr, nullptr).grains;
+  std::vector<real> d, floor;
+  for (std::size_t i = 0; i < bed.size(); ++i) (bed.fixed[i] ? floor : d).push_back(bed.diameter(i));
+  ASSERT_EQ(d.size(), cfg.bed.count);
+  std::sort(d.begin(), d.end());
+  EXPECT_GE(d.front(), 0.7);
+  EXPECT_LE(d.back(), 1.3);
+  real ks = 0;
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    const real f = (d[k] - 0.7) / 0.6, n = static_cast<real>(d.size());
+    ks = std::max({ks, std::fabs(f - static_cast<real>(k) / n), std::fabs(f - static_cast<real>(k + 1) / n)});
+  }
+  std::printf("poured bed: KS distance %.4f of the uniform law (720 grains)\n", ks);
+  EXPECT_LT(ks, 1.63 / std::sqrt(720.0));
+  // The rough floor: glued grains of the same distribution side by side on the wall, as many as
+  // make a chain within half a grain of L_x (their spacing is then scaled to close it).
+  ASSERT_FALSE(floor.empty());
+  real chain = 0;
+  for (real f : floor) {
+    chain += f;
+    EXPECT_GE(f, 0.7);
+    EXPECT_LE(f, 1.3);
+  }
+  EXPECT_NEAR(chain, cfg.domain.lx, 0.5 * 1.3);
+  for (std::size_t i = 0; i < bed.size(); ++i)
+    if (bed.fixed[i]) EXPECT_NEAR(bed.z[i], bed.radius[i], 1e-12) << "floor grain " << i << " off the wall";
+
+  cfg.grain_size.distribution = "mono";
+  cfg.grain_size.diameter_min = cfg.grain_size.diameter_max = 0.9;
+  const Grains mono = pour_bed(cfg, nullptr, nullptr).grains;
+  for (std::size_t i = 0; i < mono.size(); ++i) EXPECT_EQ(mono.diameter(i), 0.9) << i;
+}
