@@ -141,3 +141,34 @@ TEST(WindDrag, RampedWindStartsFromStillAirWithAMovingGrain) {
   ASSERT_NO_THROW(sim.run_steps(2000));
   EXPECT_GT(wind.current_u_star(), 0);
 }
+
+// The forcing's schedule (docs/wind.md): with wind.ramp_time, u_* at each solve grows linearly
+// from 0 to its value over the ramp and stays there; with a spin-up, u_* is spin_up_u_star until
+// spin_up_time after the wind is switched on, then the case's value. Each solve uses u_* at its own
+// time (written out here, not read from the code).
+TEST(WindForcing, RampAndSpinUpFollowTheirSchedule) {
+  auto schedule = [](const WindConfig& w, auto expected) {
+    Grains g;
+    g.add(1.0, 5, 50);
+    Simulation sim(std::move(g), tall_box(100));
+    sim.enable_wind(wind_settings(w), 1, 0);
+    std::uint64_t solves = sim.wind()->solves(), checked = 0;
+    while (sim.time() < 3) {
+      sim.step();
+      if (sim.wind()->solves() == solves) continue;
+      solves = sim.wind()->solves();
+      EXPECT_NEAR(sim.wind()->current_u_star(), expected(sim.time()), 1e-12) << "t = " << sim.time();
+      ++checked;
+    }
+    return checked;
+  };
+  WindConfig ramp = still_air(500, 22);
+  ramp.u_star = 4;
+  ramp.ramp_time = 2;
+  EXPECT_GT(schedule(ramp, [](real t) { return t < 2 ? 4 * t / 2 : 4.0; }), 100u);
+  WindConfig spin = still_air(500, 22);
+  spin.u_star = 4;
+  spin.spin_up_u_star = 6;
+  spin.spin_up_time = 1.5;
+  EXPECT_GT(schedule(spin, [](real t) { return t < 1.5 ? 6.0 : 4.0; }), 100u);
+}
