@@ -321,9 +321,14 @@ class Driver {
   // sand": q_s stayed under 0.02 d sqrt(g d) at every progress line, 7 times less than the weakest
   // sustained transport measured (0.147 at u_* = 1.9 u_th, docs/scaling.md) and 5-20 times more
   // than the creep of a settling bed (1e-3 - 4e-3).
+  // The progress line's tail: the quiescent bed's held share (with the option), then the wind's.
   std::string wind_note() {
+    std::string held;
+    if (const QuiescentBed* q = sim_->quiescent())
+      held = fmt::format(" | held {:.0f} %", 100.0 * static_cast<double>(q->held_count()) /
+                                                 static_cast<double>(std::max<std::size_t>(1, sim_->grains().count_free())));
     const Wind* w = sim_->wind();
-    if (!w) return {};
+    if (!w) return held;
     const real q = sediment_flux(sim_->grains(), cfg_.domain.lx, w->phi_b());
     const real settled = std::max(cfg_.wind.spin_up_time, cfg_.wind.ramp_time) + 50;
     max_q_ = std::max(max_q_, std::fabs(q));
@@ -334,7 +339,7 @@ class Driver {
                  "spin-up (wind.spin_up_u_star, wind.spin_up_time; docs/wind.md)\n", q, sim_->time(),
                  w->current_u_star());
     }
-    return fmt::format(" | u_* {:.3g} | q_s {:.3g}", w->current_u_star(), q);
+    return held + fmt::format(" | u_* {:.3g} | q_s {:.3g}", w->current_u_star(), q);
   }
   bool warned_no_transport_ = false;
   real max_q_ = 0;  // the largest |q_s| of the progress lines
