@@ -102,7 +102,20 @@ def report(sweeps, title, by=None, reference=None):
         compare(off, on, name, ref)
 
 
+def moving(runs):
+    """The runs in which transport started (q_s above 0.05 d sqrt(g d)); the others named."""
+    kept = []
+    for d in runs:
+        q = scalars(d).get("q_s [d sqrt(g d)]", 0)
+        if q == q and q > 0.05:
+            kept.append(d)
+        else:
+            print(f"- left out: {d.name}, transport never started (q_s = {q:.3g})")
+    return kept
+
+
 def compare(off, on, name, ref):
+    off, on = moving(off), moving(on)
     print(f"{name}: {len(on)} beds, against {len(off)} beds with {ref}.\n")
     if len(off) < 2 or len(on) < 2:
         print("Fewer than 2 finished beds in a group: no errors yet.\n")
@@ -145,7 +158,8 @@ def main():
         by, reference, args = args[1], args[2], args[3:]
     transport = [a for a in args if not a.startswith("sine=")]
     sine = [a[len("sine="):] for a in args if a.startswith("sine=")]
-    report(transport, "Transport", by, reference)
+    if transport:
+        report(transport, "Transport", by, reference)
     if sine:
         report(sine, "One sine-bed mode", by, reference)
 
