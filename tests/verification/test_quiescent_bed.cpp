@@ -102,6 +102,17 @@ TEST(QuiescentBed, HeldGrainsNeverMove) {
   // Most of a bed 15 d deep lies 3 d under its surface; the wind moves only its top.
   EXPECT_GT(q.held_count(), g.count_free() / 3);
   EXPECT_GT(held_steps, 100000u);
+  // The contact history (what a saved bed keeps) has the springs of the pairs of two held grains.
+  std::vector<std::uint64_t> held_ids;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (q.held(i)) held_ids.push_back(g.id[i]);
+  std::sort(held_ids.begin(), held_ids.end());
+  const ContactSprings springs = sim->springs();
+  std::size_t both_held = 0;
+  for (std::size_t k = 0; k < springs.spring.size(); ++k)
+    both_held += std::binary_search(held_ids.begin(), held_ids.end(), springs.id_a[k]) &&
+                 std::binary_search(held_ids.begin(), held_ids.end(), springs.id_b[k]);
+  EXPECT_GT(both_held, q.held_count() / 2);
   // Held grains are at least wake_depth under the bed at the last check (else they were marked).
   for (std::size_t i = 0; i < g.size(); ++i)
     if (q.held(i)) EXPECT_GE(q.depth()[i], bed_case().quiescent.wake_depth) << i;
@@ -256,6 +267,34 @@ TEST(QuiescentBed, ThreadedHoldsAndWakesTheSerialGrains) {
   for (std::size_t i = 0; i < a.size(); ++i)
     worst = std::max({worst, std::fabs(a.x[i] - b.x[i]), std::fabs(a.z[i] - b.z[i])});
   EXPECT_LT(worst, 1e-9);  // round-off of a few hundred steps (positions of order 1-500 d)
+}
+
+}  // namespace
+
+namespace {
+
+// The bed of a case with the option is poured and settled by the full model (the option is the
+// run's), so it is the bed of the same case without it, bit for bit; and grains that leave a
+// simulation while held (zero inverse mass) move again in the next one.
+TEST(QuiescentBed, ThePouredBedIsTheFullModelsAndHeldGrainsMoveAgainElsewhere) {
+  Config off = bed_case();
+  off.quiescent.enabled = false;
+  const Bed a = initial_bed(bed_case(), nullptr, nullptr), b = initial_bed(off, nullptr, nullptr);
+  EXPECT_TRUE(same_bits(a.grains.x, b.grains.x));
+  EXPECT_TRUE(same_bits(a.grains.z, b.grains.z));
+  EXPECT_TRUE(same_bits(a.grains.inv_mass, b.grains.inv_mass));
+  EXPECT_TRUE(same_bits(a.springs.spring, b.springs.spring));
+
+  auto sim = blown_bed(bed_case());
+  for (int k = 0; k < 1500; ++k) sim->step();
+  ASSERT_GT(sim->quiescent()->held_count(), 0u);
+  Simulation next(sim->grains(), make_sim_params(off, sim->grains()));
+  const Grains& g = next.grains();
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (g.fixed[i]) continue;
+    const real dia = 2 * g.radius[i];
+    EXPECT_EQ(g.inv_mass[i], 1 / (dia * dia * dia)) << i;
+  }
 }
 
 }  // namespace

@@ -2,6 +2,13 @@
 
 namespace ripples {
 
+void Grains::set_free_masses(std::size_t i) {
+  const real dia = 2 * radius[i];  // (exactly the diameter add() was given: dia / 2 * 2)
+  const real m = dia * dia * dia;
+  inv_mass[i] = 1 / m;
+  inv_inertia[i] = 1 / (m * dia * dia / 10);
+}
+
 void Grains::add(real dia, real x0, real z0, real vx0, real vz0, real omega0, bool is_fixed) {
   const real m = dia * dia * dia;
   const real inertia = m * dia * dia / 10;

@@ -39,6 +39,9 @@ struct Grains {
   void reserve(std::size_t n);
   void clear();
   real mass(std::size_t i) const;  // from the diameter, also for fixed grains
+  // Grain i's inverse mass and inertia from its diameter, as add() sets them for a free grain
+  // (the quiescent bed zeroes them while it holds a grain).
+  void set_free_masses(std::size_t i);
   real diameter(std::size_t i) const { return 2 * radius[i]; }
   std::size_t count_free() const;
 

@@ -154,13 +154,9 @@ QuiescentEvents QuiescentBed::apply(Grains& g, real gravity) {
       ++holds_;
       ++ev.held;
     } else if (pending_[i] == kWake && held_[i]) {
-      // The inverse mass and inertia as Grains::add computes them; at rest, the step's loads
-      // reset to its weight (first_half_step skipped it: it was immobile).
-      const real dia = 2 * g.radius[i];
-      const real m = dia * dia * dia;
-      const real inertia = m * dia * dia / 10;
-      g.inv_mass[i] = 1 / m;
-      g.inv_inertia[i] = 1 / inertia;
+      // Its masses back; at rest, the step's loads reset to its weight (first_half_step skipped
+      // it: it was immobile).
+      g.set_free_masses(i);
       g.fx[i] = 0;
       g.fz[i] = -gravity / g.inv_mass[i];
       g.torque[i] = 0;
@@ -232,6 +228,23 @@ void QuiescentBed::reorder(std::span<const std::uint32_t> order) {
   apply(check_x_);
   apply(check_z_);
   listed_build_ = ~std::uint64_t(0);  // indices changed: listed again
+}
+
+void QuiescentBed::append_kept_springs(ContactSprings& s) const {
+  std::vector<std::pair<PairKey, real>> pairs(frozen_.begin(), frozen_.end());
+  std::sort(pairs.begin(), pairs.end(),
+            [](const auto& x, const auto& y) { return x.first.a != y.first.a ? x.first.a < y.first.a : x.first.b < y.first.b; });
+  for (const auto& [k, v] : pairs) {
+    s.id_a.push_back(k.a);
+    s.id_b.push_back(k.b);
+    s.spring.push_back(v);
+  }
+  std::vector<std::pair<std::uint64_t, real>> walls(frozen_wall_.begin(), frozen_wall_.end());
+  std::sort(walls.begin(), walls.end());
+  for (const auto& [id, v] : walls) {
+    s.wall_id.push_back(id);
+    s.wall_spring.push_back(v);
+  }
 }
 
 void QuiescentBed::save_state(StateOut& s) const {

@@ -34,6 +34,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "ripples/core/contact_springs.hpp"
 #include "ripples/core/grains.hpp"
 #include "ripples/neighbor/neighbor_list.hpp"
 
@@ -91,6 +92,10 @@ class QuiescentBed {
   void thaw(const Grains& g, const NeighborList& nl, std::span<real> history, std::span<real> wall);
   bool woken(std::size_t i) const { return woken_[i] != 0; }
   void clear_woken();
+
+  // Appends the kept springs (pairs of two immobile grains, walls of held grains) to s, sorted by
+  // grain ids: with the list's, the whole contact history (Simulation::springs).
+  void append_kept_springs(ContactSprings& s) const;
 
   void reorder(std::span<const std::uint32_t> order);
   void save_state(StateOut& s) const;

@@ -16,6 +16,11 @@ namespace ripples {
 
 Simulation::Simulation(Grains grains, const SimParams& params, const ContactSprings& springs)
     : g_(std::move(grains)), p_(params) {
+  // Every grain that is not fixed moves: grains taken from another simulation's quiescent bed
+  // (held: zero inverse mass) get their mass back, as Grains::add computes it.
+  for (std::size_t i = 0; i < g_.size(); ++i) {
+    if (!g_.fixed[i] && g_.inv_mass[i] == 0) g_.set_free_masses(i);
+  }
   real rmax = 0.5;
   for (real r : g_.radius) rmax = std::max(rmax, r);
   nl_.configure(p_.box.lx, p_.skin, rmax, p_.skin_max, p_.skin_time);
@@ -195,6 +200,7 @@ ContactSprings Simulation::springs() const {
       s.wall_spring.push_back(wall_history_[i]);
     }
   }
+  if (quiet_) quiet_->append_kept_springs(s);  // those of the held grains, kept by id
   return s;
 }
 

@@ -115,7 +115,8 @@ class Simulation {
   // Re-sorts now and rebuilds the neighbour list (the step does it by itself when a sort is due).
   void sort_grains() { rebuild_neighbors(true); }
 
-  // The current contact history, by grain id (non-zero springs only).
+  // The current contact history, by grain id (non-zero springs only), the quiescent bed's kept
+  // springs included.
   ContactSprings springs() const;
 
   Energy energy() const;

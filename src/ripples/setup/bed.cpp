@@ -127,6 +127,9 @@ Bed pour_bed(const Config& cfg, const Progress& progress, SettleReport* report) 
   // Poured in the order of the lattice, unsorted, so that a seed pours the bed it poured before
   // spatial sorting existed (the run re-sorts it at its first step).
   params.sort_every = 0;
+  // The full model settles the bed: the quiescent bed is an option of the run, and a bed poured
+  // with it would keep the packing of the moment its grains were held.
+  params.quiescent.enabled = false;
   Simulation sim(std::move(g), params);
   // Minimum settling time: the free fall of the top row, plus the same again to come to rest.
   const real top = sim.grains().z.empty() ? 0 : *std::max_element(sim.grains().z.begin(), sim.grains().z.end());
