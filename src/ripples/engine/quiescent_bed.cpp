@@ -267,29 +267,13 @@ void QuiescentBed::save_state(StateOut& s) const {
   s.put("wakes_load", wake_cause_[1]);
   s.put("wakes_depth", wake_cause_[2]);
   // The kept springs, sorted by grain ids (the file does not depend on the hash table's order).
-  std::vector<std::pair<PairKey, real>> pairs;
-  pairs.reserve(frozen_.size());
-  for (const auto& [k, v] : frozen_) pairs.emplace_back(k, v);
-  std::sort(pairs.begin(), pairs.end(),
-            [](const auto& x, const auto& y) { return x.first.a != y.first.a ? x.first.a < y.first.a : x.first.b < y.first.b; });
-  std::vector<std::uint64_t> id_a, id_b, wall_id;
-  std::vector<real> spring, wall_spring;
-  for (const auto& [k, v] : pairs) {
-    id_a.push_back(k.a);
-    id_b.push_back(k.b);
-    spring.push_back(v);
-  }
-  std::vector<std::pair<std::uint64_t, real>> walls(frozen_wall_.begin(), frozen_wall_.end());
-  std::sort(walls.begin(), walls.end());
-  for (const auto& [id, v] : walls) {
-    wall_id.push_back(id);
-    wall_spring.push_back(v);
-  }
-  s.put("frozen_id_a", std::span<const std::uint64_t>(id_a));
-  s.put("frozen_id_b", std::span<const std::uint64_t>(id_b));
-  s.put("frozen_spring", std::span<const real>(spring));
-  s.put("frozen_wall_id", std::span<const std::uint64_t>(wall_id));
-  s.put("frozen_wall_spring", std::span<const real>(wall_spring));
+  ContactSprings kept;
+  append_kept_springs(kept);
+  s.put("frozen_id_a", std::span<const std::uint64_t>(kept.id_a));
+  s.put("frozen_id_b", std::span<const std::uint64_t>(kept.id_b));
+  s.put("frozen_spring", std::span<const real>(kept.spring));
+  s.put("frozen_wall_id", std::span<const std::uint64_t>(kept.wall_id));
+  s.put("frozen_wall_spring", std::span<const real>(kept.wall_spring));
 }
 
 void QuiescentBed::load_state(const StateIn& s, std::size_t n) {
