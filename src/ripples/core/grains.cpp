@@ -10,8 +10,6 @@ void Grains::set_free_masses(std::size_t i) {
 }
 
 void Grains::add(real dia, real x0, real z0, real vx0, real vz0, real omega0, bool is_fixed) {
-  const real m = dia * dia * dia;
-  const real inertia = m * dia * dia / 10;
   x.push_back(x0);
   z.push_back(z0);
   vx.push_back(is_fixed ? 0 : vx0);
@@ -21,10 +19,11 @@ void Grains::add(real dia, real x0, real z0, real vx0, real vz0, real omega0, bo
   fz.push_back(0);
   torque.push_back(0);
   radius.push_back(dia / 2);
-  inv_mass.push_back(is_fixed ? 0 : 1 / m);
-  inv_inertia.push_back(is_fixed ? 0 : 1 / inertia);
+  inv_mass.push_back(0);
+  inv_inertia.push_back(0);
   fixed.push_back(is_fixed ? 1 : 0);
   id.push_back(id.size());
+  if (!is_fixed) set_free_masses(size() - 1);
 }
 
 void Grains::reserve(std::size_t n) {
