@@ -7,6 +7,10 @@ option(RIPPLES_CUDA "Build the CUDA backend (not implemented yet)" OFF)
 option(RIPPLES_TESTS "Build the test suite" ON)
 option(RIPPLES_BENCHMARKS "Build the benchmarks" ON)
 option(RIPPLES_NATIVE "Tune for the build machine (-march=native)" OFF)
+# The Python package (python/, docs/python.md); off in the sanitizer and fuzzing trees, whose
+# instrumented code Debian's python3 cannot load without preloading the runtimes.
+option(RIPPLES_PYTHON "Build the Python module (pybind11)" ON)
+set(RIPPLES_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for and tested with")
 # Sanitizers on every target, compile and link: "address,undefined" or "thread" (docs/reliability.md).
 set(RIPPLES_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty")
 option(RIPPLES_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
@@ -63,6 +67,16 @@ if(RIPPLES_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for every library; fuzz/ links libFuzzer
 endif()
 
+if(RIPPLES_SANITIZE OR RIPPLES_FUZZ)
+  set(RIPPLES_PYTHON OFF)
+endif()
+if(RIPPLES_PYTHON)
+  # The libraries go into the module too: position-independent code, with calls between them
+  # still bound at link time as in the executable (no semantic interposition).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 # Version and git hash in a generated header, rewritten at every build (cmake/version.cmake).
 set(RIPPLES_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/ripples/version.hpp)
 set(RIPPLES_VERSION_COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DDST=${RIPPLES_VERSION_HEADER}
@@ -75,6 +89,9 @@ add_subdirectory(src)
 if(RIPPLES_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(RIPPLES_PYTHON)
+  add_subdirectory(python)
 endif()
 if(RIPPLES_BENCHMARKS)
   add_subdirectory(bench)

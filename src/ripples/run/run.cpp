@@ -69,8 +69,8 @@ void write_text_file(const fs::path& path, const std::string& text) {
   if (ec) throw IoError(fmt::format("cannot rename {} to {}: {}", tmp.string(), path.string(), ec.message()));
 }
 
-Bed build_initial(const Config& cfg) {
-  ProgressMeter meter("settle", cfg.output.progress_interval);
+Bed build_initial(const Config& cfg, bool progress_lines = true) {
+  ProgressMeter meter("settle", progress_lines ? cfg.output.progress_interval : 0);
   auto progress = [&](const Simulation& sim) { meter.update(sim.time(), 0, sim.step_count(), sim.grains().size()); };
   SettleReport rep;
   Bed bed = initial_bed(cfg, progress, &rep);
@@ -230,8 +230,21 @@ class Driver {
 
   // Steps to cfg.time.duration, or until SIGINT or SIGTERM.
   RunResult run(const RunHooks& hooks, bool resumed) {
+    begin(hooks, resumed);
+    advance(steps_total(), hooks);
+    return finish();
+  }
+
+  // The steps of time.duration (the run's last step).
+  std::uint64_t steps_total() const {
+    return static_cast<std::uint64_t>(std::llround(cfg_.time.duration / sim_->params().dt));
+  }
+
+  // What comes before the first step: the run's header lines, the first progress line and, for a
+  // new run, the first analysis and the checkpoint at t = 0.
+  void begin(const RunHooks& hooks, bool resumed) {
     const real dt = sim_->params().dt;
-    const std::uint64_t nsteps = static_cast<std::uint64_t>(std::llround(cfg_.time.duration / dt));
+    const std::uint64_t nsteps = steps_total();
     const std::size_t n_grains = sim_->grains().size();
     if (resumed)
       fmt::print(stderr, "[resume] {} grains, dt = {:.4g} sqrt(d/g), from t = {:.6g} (step {}) to t = {} ({} steps)\n",
@@ -244,24 +257,31 @@ class Driver {
                  "[run] neighbor.skin_max = {} d narrowed to {:.4g} d: the cell grid needs 3 columns of (largest "
                  "grain + skin) in domain.lx = {}\n",
                  cfg_.neighbor.skin_max, sim_->params().skin_max, cfg_.domain.lx);
-    ProgressMeter meter("run", cfg_.output.progress_interval);
-    const auto t0 = Clock::now();
-    last_wall_checkpoint_ = t0;
-    const StopSignals signals;
+    meter_.emplace("run", hooks.progress_lines ? cfg_.output.progress_interval : 0);
+    t0_ = Clock::now();
+    last_wall_checkpoint_ = t0_;
     sim_->time_phases(true);  // (~0.1 us a step: the phase shares of the end-of-run line)
-    meter.update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains);
+    meter_->update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains);
     if (!resumed) {
       analyze();
       // The first checkpoint, at t = 0 (the time trigger advances past it).
       if (checkpoints_trigger_.due(sim_->time()) || cfg_.output.checkpoint_wall_interval > 0) checkpoint();
     }
+  }
+
+  // Steps until step `target` (at most steps_total()) or until SIGINT or SIGTERM; returns the
+  // signal that stopped it (0: none).
+  int advance(std::uint64_t target, const RunHooks& hooks) {
+    target = std::min(target, steps_total());
+    const std::size_t n_grains = sim_->grains().size();
+    const StopSignals signals;
     try {
-      while (sim_->step_count() < nsteps && StopSignals::received() == 0) {
+      while (sim_->step_count() < target && StopSignals::received() == 0) {
         step();
         if (hooks.after_step) hooks.after_step(*sim_);
         checker_->after_step(*sim_);
         analyze();
-        if (meter.due()) meter.update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains, false, wind_note());
+        if (meter_->due()) meter_->update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains, false, wind_note());
         if (checkpoint_due()) checkpoint();
       }
     } catch (const NumericalFault& e) {
@@ -273,23 +293,34 @@ class Driver {
                                        (fs::path(dir_) / kCheckpointName).string()));
     }
     res_.stopped_by_signal = StopSignals::received();
+    return res_.stopped_by_signal;
+  }
+
+  // After the last step (or a stop signal): the final checkpoint and, at the run's end, the
+  // end-of-run output; the result with its closing lines.
+  RunResult finish() {
+    const std::size_t n_grains = sim_->grains().size();
     // The state at the end (or at the signal) is checkpointed before the end-of-run output, so a
     // resumed run with a longer time.duration cuts that output off and writes it at its own end.
     if (last_checkpoint_step_ != sim_->step_count()) checkpoint();
-    if (res_.stopped_by_signal) {
+    if (res_.stopped_by_signal || sim_->step_count() < steps_total()) {
       out_->sync();
-      fmt::print(stderr, "[run] stopped by {} at t = {:.6g} (step {})\n", signal_name(res_.stopped_by_signal),
-                 sim_->time(), sim_->step_count());
+      if (res_.stopped_by_signal)
+        fmt::print(stderr, "[run] stopped by {} at t = {:.6g} (step {})\n", signal_name(res_.stopped_by_signal),
+                   sim_->time(), sim_->step_count());
+      else
+        fmt::print(stderr, "[run] stopped at t = {:.6g} (step {}), before time.duration = {}\n", sim_->time(),
+                   sim_->step_count(), cfg_.time.duration);
     } else {
-      meter.update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains, true, wind_note());
+      meter_->update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains, true, wind_note());
       if (cfg_.output.snapshot_interval > 0 && last_snapshot_step_ != sim_->step_count())
         out_->write_snapshot(sim_->step_count(), sim_->time(), sim_->grains());
-      finish_analyzers(t0);
+      finish_analyzers(t0_);
       out_->sync();
     }
     res_.steps = sim_->step_count();
     res_.sim_time = sim_->time();
-    res_.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    res_.wall_seconds = std::chrono::duration<double>(Clock::now() - t0_).count();
     res_.max_overlap = checker_->max_overlap_seen();
     fmt::print(stderr, "[run] largest overlap {:.4g} d (at t = {:.6g}; checks.max_overlap = {} d); {} checkpoints in "
                "{:.3g} s\n", checker_->max_overlap_seen(), checker_->max_overlap_time(), cfg_.checks.max_overlap,
@@ -313,6 +344,9 @@ class Driver {
                  q->holds(), q->wakes(), q->wakes_touch(), q->wakes_load(), q->wakes_depth(), q->event_steps(), sim_->neighbors().build_count(), q->forced_rebuilds());
     return res_;
   }
+
+  const Simulation& simulation() const { return *sim_; }
+  real bed_phi_b() const { return bed_.phi_b; }
 
  private:
   // With the wind, the progress line's " | u_* ... | q_s ...", and once a warning when a wind
@@ -495,6 +529,8 @@ class Driver {
 
   const Config& cfg_;
   std::string dir_, toml_;
+  std::optional<ProgressMeter> meter_;
+  Clock::time_point t0_;
   RunResult res_;
   BedMeasure bed_{1, 0};
   std::unique_ptr<Simulation> sim_;
@@ -537,7 +573,19 @@ std::size_t make_bed(const Config& cfg, const std::string& path) {
   return bed.grains.size();
 }
 
-RunResult run_case(const Config& cfg, const RunHooks& hooks) {
+struct RunSession::Impl {
+  Impl(const Config& c, const std::string& dir, std::string toml, const RunHooks& h)
+      : cfg(c), hooks(h), driver(cfg, dir, std::move(toml)) {}
+  const Config cfg;  // (the driver keeps a reference to it)
+  const RunHooks hooks;
+  Driver driver;
+  bool finished = false;
+};
+
+RunSession::RunSession(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RunSession::~RunSession() = default;
+
+std::unique_ptr<RunSession> RunSession::start(const Config& cfg, const RunHooks& hooks) {
   const std::string dir = cfg.output.dir;
   ensure_writable_dir(dir);
   // A checkpoint of an earlier run in this folder must never be resumed with this run's files.
@@ -546,16 +594,18 @@ RunResult run_case(const Config& cfg, const RunHooks& hooks) {
   if (ec) throw IoError(fmt::format("cannot remove the old checkpoint {}/{}: {}", dir, kCheckpointName, ec.message()));
   const std::string toml = to_toml(cfg);
   write_text_file(fs::path(dir) / "config.toml", toml);
-  Bed bed = build_initial(cfg);
+  Bed bed = build_initial(cfg, hooks.progress_lines);
   choose_time_step(cfg, bed.grains);  // a given time.dt checked against these grains' contact time
-  Driver driver(cfg, dir, toml);
+  auto impl = std::make_unique<Impl>(cfg, dir, toml, hooks);
   save_bed((fs::path(dir) / "bed.h5").string(), bed.grains,
            {cfg.domain.lx, cfg.domain.height, floor_name(cfg.domain.floor)}, bed.springs);
-  driver.start(std::move(bed));
-  return driver.run(hooks, false);
+  impl->driver.start(std::move(bed));
+  impl->driver.begin(hooks, false);
+  return std::unique_ptr<RunSession>(new RunSession(std::move(impl)));
 }
 
-RunResult resume_case(const std::string& dir, std::optional<real> duration, const RunHooks& hooks) {
+std::unique_ptr<RunSession> RunSession::resume(const std::string& dir, std::optional<real> duration,
+                                               const RunHooks& hooks) {
   const fs::path folder(dir);
   const std::string ckpt_path = (folder / kCheckpointName).string();
   std::error_code ec;
@@ -599,9 +649,40 @@ RunResult resume_case(const std::string& dir, std::optional<real> duration, cons
                "continuation is valid but not bit for bit the uninterrupted run\n", threads, thread_count());
   const std::string toml = to_toml(cfg);  // output.dir as the run wrote it: run.h5 keeps its /config
   if (duration) write_text_file(folder / "config.toml", toml);
-  Driver driver(cfg, dir, toml);
-  driver.resume(root);
-  return driver.run(hooks, true);
+  auto impl = std::make_unique<Impl>(cfg, dir, toml, hooks);
+  impl->driver.resume(root);
+  impl->driver.begin(hooks, true);
+  return std::unique_ptr<RunSession>(new RunSession(std::move(impl)));
 }
+
+int RunSession::advance(std::uint64_t step) {
+  if (impl_->finished) throw std::logic_error("RunSession::advance: the run is finished");
+  return impl_->driver.advance(step, impl_->hooks);
+}
+
+RunResult RunSession::finish() {
+  if (impl_->finished) throw std::logic_error("RunSession::finish: the run is finished");
+  impl_->finished = true;
+  return impl_->driver.finish();
+}
+
+bool RunSession::finished() const { return impl_->finished; }
+std::uint64_t RunSession::last_step() const { return impl_->driver.steps_total(); }
+const Simulation& RunSession::simulation() const { return impl_->driver.simulation(); }
+const Config& RunSession::config() const { return impl_->cfg; }
+real RunSession::phi_b() const { return impl_->driver.bed_phi_b(); }
+
+RunResult run_case(const Config& cfg, const RunHooks& hooks) {
+  const auto session = RunSession::start(cfg, hooks);
+  session->advance(session->last_step());
+  return session->finish();
+}
+
+RunResult resume_case(const std::string& dir, std::optional<real> duration, const RunHooks& hooks) {
+  const auto session = RunSession::resume(dir, duration, hooks);
+  session->advance(session->last_step());
+  return session->finish();
+}
+
 
 }  // namespace ripples

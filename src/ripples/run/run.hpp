@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -30,6 +31,9 @@ struct RunResult {
 // For tests: called after every step, before the fault checks (inject a fault, raise a signal).
 struct RunHooks {
   std::function<void(Simulation&)> after_step;
+  // false: no progress lines (settling and run) on stderr; a caller that shows progress its own
+  // way (the Python interface's callback) turns them off.
+  bool progress_lines = true;
 };
 
 // Builds (or loads) the bed, saves it as <dir>/bed.h5 with the effective configuration as
@@ -45,6 +49,36 @@ RunResult run_case(const Config& cfg, const RunHooks& hooks = {});
 // ConfigError if dir/config.toml differs from the configuration of the checkpoint (other than in
 // time.duration) or duration is before the checkpoint, IoError for a missing or damaged file.
 RunResult resume_case(const std::string& dir, std::optional<real> duration, const RunHooks& hooks = {});
+
+// A run stepped by its caller (the Python interface's Run): started (the bed built, its first
+// analysis and checkpoint written) or resumed, advanced step by step, finished. run_case and
+// resume_case are start or resume, advance to last_step() and finish: the same steps, the same files.
+class RunSession {
+ public:
+  static std::unique_ptr<RunSession> start(const Config& cfg, const RunHooks& hooks = {});
+  static std::unique_ptr<RunSession> resume(const std::string& dir, std::optional<real> duration,
+                                            const RunHooks& hooks = {});
+  ~RunSession();
+  RunSession(const RunSession&) = delete;
+  RunSession& operator=(const RunSession&) = delete;
+
+  // Steps until step `step` (at most last_step()) or until SIGINT or SIGTERM; returns the signal
+  // that stopped it (0: none). Throws NumericalFault as run_case does.
+  int advance(std::uint64_t step);
+  // The final checkpoint and, if the run reached last_step(), the end-of-run output (summaries,
+  // final_bed.h5); before it, the run can be resumed from its checkpoint. Once only.
+  RunResult finish();
+  bool finished() const;
+  std::uint64_t last_step() const;  // the step of time.duration
+  const Simulation& simulation() const;
+  const Config& config() const;
+  real phi_b() const;  // the bed volume fraction of Z(x) and q_s (1 without the wind)
+
+ private:
+  struct Impl;
+  explicit RunSession(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
 
 // phi_b (for Z(x) and q_s) and the bed surface of the initial grains: measured, phi_b replaced by
 // wind.bed_volume_fraction if given; {1, 0} without wind or bed following. Throws ConfigError for

@@ -1,0 +1,16 @@
+"""ripples: discrete-element simulation of wind-blown sand (Duran, Claudin & Andreotti 2014), from Python.
+
+    import ripples
+    case = ripples.Case({"wind.u_star": 4, "time.duration": 100})
+    result = ripples.run(case, "out", progress="bar")
+    res = ripples.open("out")            # the run's results as numpy arrays
+
+docs/python.md is the manual."""
+from ._ripples import ConfigError, IoError, NumericalFault, git_hash, version
+from .case import Case
+from .runs import Run, RunError, RunResult, RunStopped, SweepResult, dispersion, resume, run, sweep, threshold
+from . import analysis
+
+__version__ = version
+__all__ = ["Case", "ConfigError", "IoError", "NumericalFault", "Run", "RunError", "RunResult", "RunStopped",
+           "SweepResult", "analysis", "dispersion", "resume", "run", "sweep", "threshold", "version", "git_hash"]
