@@ -175,6 +175,8 @@ class Run:
         Raises RunStopped after Ctrl-C (with a checkpoint), ValueError past time.duration."""
         if (time is None) == (steps is None):
             raise TypeError("advance: give the time to step to, or steps=")
+        if self._s.finished:
+            raise RuntimeError(f"advance: the run in {self.dir} is finished; Run.resume(dir, duration=...) extends it")
         if steps is not None:
             if steps < 0:
                 raise ValueError(f"advance: steps = {steps} is negative")
