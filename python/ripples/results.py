@@ -371,8 +371,8 @@ def _cached(fn):
 class Results:
     """The results of one run folder. See docs/python.md, "Reading results".
 
-    res.path (the folder as given), res.run_h5, res.config (dict), res.summary (dict, or None while
-    the run has not finished), res.attrs (run.h5's attributes: s, R, u_*, rho_f, nu, phi_b, ...),
+    res.path (the folder as given), res.run_h5, res.config (dict), res.summary (dict, or None: not
+    finished, or no wind), res.attrs (run.h5's attributes: s, R, u_*, rho_f, nu, phi_b, ...),
     res.timeseries, res.profiles, res.profiles_mean, res.bed, res.bed_analysis, res.diagnostics,
     res.tracks (Tables; None when the run has no such group), res.snapshots (Snapshots),
     res.snapshot(i) / res.snapshot(time=t), res.initial_bed / res.final_bed (bed.h5 and
@@ -425,12 +425,9 @@ class Results:
 
     @property
     def summary(self):
-        """summary.toml (the steady-state results), as a dict; None while the run has not finished."""
+        """summary.toml (the steady-state results), as a dict; None when the folder has none (a run
+        not finished, or one without the wind)."""
         return summary(self.path)
-
-    @property
-    def finished(self):
-        return os.path.isfile(os.path.join(self.path, "summary.toml"))
 
     @_cached
     def timeseries(self):

@@ -158,7 +158,7 @@ def test_unfinished_run_has_no_summary(small_run, tmp_path):
     for name in ("run.h5", "config.toml"):
         shutil.copy(os.path.join(small_run, name), tmp_path / name)
     r = results.open(tmp_path)
-    assert r.summary is None and not r.finished
+    assert r.summary is None
     assert r.timeseries["time"].shape == results.open(small_run).timeseries["time"].shape
     assert results.open(tmp_path / "run.h5").path == str(tmp_path)  # a run.h5 opens its folder
 
