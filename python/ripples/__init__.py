@@ -9,8 +9,9 @@ docs/python.md is the manual."""
 from ._ripples import ConfigError, IoError, NumericalFault, git_hash, version
 from .case import Case
 from .runs import Run, RunError, RunResult, RunStopped, SweepResult, dispersion, resume, run, sweep, threshold
-from . import analysis
+from .results import Results, open, open_study
+from . import analysis, plots
 
 __version__ = version
 __all__ = ["Case", "ConfigError", "IoError", "NumericalFault", "Run", "RunError", "RunResult", "RunStopped",
-           "SweepResult", "analysis", "dispersion", "resume", "run", "sweep", "threshold", "version", "git_hash"]
+           "SweepResult", "Results", "analysis", "open", "open_study", "plots", "dispersion", "resume", "run", "sweep", "threshold", "version", "git_hash"]
