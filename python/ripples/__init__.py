@@ -9,9 +9,10 @@ docs/python.md is the manual."""
 from ._ripples import ConfigError, IoError, NumericalFault, git_hash, version
 from .case import Case
 from .runs import Run, RunError, RunResult, RunStopped, SweepResult, dispersion, resume, run, sweep, threshold
-from .results import Results, open, open_study
+from .results import NotARun, Results, Snapshot, Snapshots, Study, Table, open, open_study
 from . import analysis, plots
 
 __version__ = version
-__all__ = ["Case", "ConfigError", "IoError", "NumericalFault", "Run", "RunError", "RunResult", "RunStopped",
-           "SweepResult", "Results", "analysis", "open", "open_study", "plots", "dispersion", "resume", "run", "sweep", "threshold", "version", "git_hash"]
+__all__ = ["Case", "ConfigError", "IoError", "NotARun", "NumericalFault", "Results", "Run", "RunError", "RunResult",
+           "RunStopped", "Snapshot", "Snapshots", "Study", "SweepResult", "Table", "analysis", "dispersion", "git_hash",
+           "open", "open_study", "plots", "resume", "run", "sweep", "threshold", "version"]
