@@ -233,3 +233,13 @@ def test_dispersion_from_python_is_the_command_lines(small_case, small_dispersio
         cli = tomllib.load(f)
     assert d == cli
     assert [p["k"] for p in d["point"]] == pytest.approx([2 * np.pi * m / 60 for m in (1, 2, 3)], rel=1e-9)
+
+
+def test_the_progress_bar_draws_with_tqdm_and_without_it(tmp_path, capsys, monkeypatch):
+    ripples.run(TRANSPORT, tmp_path / "bar", duration=3, progress="bar", interval=0)
+    err = capsys.readouterr().err
+    assert "t = 3.0/3" in err and "q_s" in err  # tqdm's bar over simulated time, at its end
+    monkeypatch.setitem(__import__("sys").modules, "tqdm", None)  # as if python3-tqdm were missing
+    ripples.run(TRANSPORT, tmp_path / "lines", duration=3, progress="bar", interval=0)
+    lines = [l for l in capsys.readouterr().err.splitlines() if l.startswith("[run] t = ")]
+    assert lines and lines[-1].startswith("[run] t = 3.00 / 3.00 sqrt(d/g)")
