@@ -5,9 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <functional>
 #include <random>
 #include <vector>
@@ -455,15 +455,23 @@ TEST(FluidColumn, StepOfGrainBorneStress) {
 
 // ---- Cost -----------------------------------------------------------------------------------
 
+// This thread's CPU time [ns] (CLOCK_THREAD_CPUTIME_ID).
+static double thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e9 * static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec);
+}
+
 TEST(FluidColumn, CostIsLinearInTheNodes) {
   // 1000 sweeps on 1000 and on 8000 nodes (both uniform over the same 100 d, no grains, u* = 5):
   // the cost per node must agree within a factor 2. Each cell costs one RK4 step (four square
   // roots of the closure, four sqrt + expm1 of the mixing length), so per-node time is flat unless
-  // something is super-linear; the factor 2 absorbs timer and load noise (best of three batches
-  // each, on a loaded build machine). Same height on purpose: expm1(-s) is cheaper where
-  // s = sqrt(u l/(R_c nu)) is large, so a 0.1 d grid up to 800 d costs ~1.5x less per node than
-  // one up to 100 d; that is the physics of the profile, not the scaling being tested. The
-  // 8000-node column (5 arrays, 320 kB) still fits in L2.
+  // something is super-linear; the factor 2 absorbs timer noise and what other processes do to
+  // the caches (best of three batches each). The time is this thread's CPU time, not the wall
+  // clock: a loaded machine (ctest -j, a run beside it) delays the thread without adding to it.
+  // Same height on purpose: expm1(-s) is cheaper where s = sqrt(u l/(R_c nu)) is large, so a 0.1 d
+  // grid up to 800 d costs ~1.5x less per node than one up to 100 d; that is the physics of the
+  // profile, not the scaling being tested. The 8000-node column (5 arrays, 320 kB) still fits in L2.
   const Case c{500, 22, 5};
   const FluidParams p = params_for(c);
   volatile real sink = 0;
@@ -473,15 +481,13 @@ TEST(FluidColumn, CostIsLinearInTheNodes) {
       z[k] = 100 * static_cast<real>(k) / static_cast<real>(n - 1);
     real best = 1e300;
     for (int batch = 0; batch < 3; ++batch) {
-      const auto t0 = std::chrono::steady_clock::now();
+      const double t0 = thread_cpu_ns();
       for (int r = 0; r < 1000; ++r) {
         tp[0] = 1e-12 * r;  // a different input each sweep, so no sweep can be skipped
         solve_fluid_column(p, c.u_star, z.data(), tp.data(), u.data(), l.data(), tf.data(), n);
         sink = sink + u[n - 1];
       }
-      const auto t1 = std::chrono::steady_clock::now();
-      best = std::min(best, std::chrono::duration<real, std::nano>(t1 - t0).count() /
-                                (1000.0 * static_cast<real>(n)));
+      best = std::min(best, (thread_cpu_ns() - t0) / (1000.0 * static_cast<real>(n)));
     }
     return best;
   };
