@@ -327,3 +327,81 @@ TEST(WindTransport, DISABLED_DefaultCouplingIsConverged) {
   // the code reshuffles the realisations.
   EXPECT_LT(std::fabs(halved.mean() - dflt.mean()), 2 * std::hypot(dflt.error(), halved.error()));
 }
+
+// The momentum balance at the default T_avg = 4, with the errors of an ensemble: from one state in
+// transport (the small bed blown for 40 sqrt(d/g)), kMomentumRealisations realisations (one grain
+// nudged by k 1e-10 d) each forget their start for 10 sqrt(d/g) (2.5 T_avg), then average the
+// grain-borne stress measured from the forces applied (drag and Archimedes) and the solver's fluid
+// stress (sampled every 0.5) over 40 sqrt(d/g). Per height, the deviation tau_p + tau_f -
+// rho_f u*^2, over rho_f u*^2, is averaged over the realisations, its error their scatter / sqrt(n).
+//
+// Measured (2026-12-22, 8 realisations): within the bed and up to 5 d above it the balance holds,
+// -0.8 to -1.5 % at 0.9-1.8 errors of 0.86 %; higher, where the stress is carried by saltating
+// grains, the fluid carries less than it should: -2 % at 7 d, -4.2 +- 0.8 % at 12-30 d above the
+// bed, back to 0 above the grains (54 d). The same ensemble at T_avg = 1 gives -2.6 +- 0.2 % at
+// 12 d. That is a bias of the coupling, not noise: the solver integrates S u + B with the slope S
+// averaged over the last T_avg and u the current wind, while the grains feel their drag at the
+// current slope; S and u fluctuate in opposition (more grains aloft, a weaker wind), so the
+// trailing average overestimates the drag when the wind is strong and the fluid loses more
+// momentum than the grains gain (docs/wind.md, "Momentum balance"). Here it is bounded: below 5 d
+// the balance within 3 errors of the ensemble; above, the known deficit within 3 errors of the
+// ensemble plus 5 %, so that a regression beyond the bias shows.
+namespace {
+constexpr int kMomentumRealisations = 8;
+}  // namespace
+
+TEST(WindTransport, MomentumBalanceAtTheDefaultAveragingTimeOverAnEnsemble) {
+  TransportRun spin(wind(6));  // the default n_f = 10, T_avg = 4
+  spin.run_until(40);
+  const Grains start = spin.sim().grains();
+  const ContactSprings springs = spin.sim().springs();
+  std::size_t nudged = 0;
+  while (start.fixed[nudged]) ++nudged;
+  Config cfg = small_case();
+  cfg.wind = wind(6);
+  const BedMeasure m = initial_bed_measure(cfg, shared_bed().grains);
+  const SimParams params = make_sim_params(cfg, shared_bed().grains);
+  std::vector<std::vector<real>> dev;
+  std::vector<real> z;
+  for (int r = 0; r < kMomentumRealisations; ++r) {
+    Grains g = start;
+    g.x[nudged] += real(1e-10) * r;
+    Simulation sim(std::move(g), params, springs);
+    sim.enable_wind(wind_settings(cfg.wind), m.phi_b, m.surface);
+    while (sim.time() < 10) sim.step();
+    Wind& w = const_cast<Wind&>(*sim.wind());
+    w.reset_measured_stress();
+    std::vector<real> tau_f(w.z().size(), 0);
+    int samples = 0;
+    while (sim.time() < 50) {
+      const real next = sim.time() + 0.5;
+      while (sim.time() < next) sim.step();
+      for (std::size_t j = 0; j < tau_f.size(); ++j) tau_f[j] += w.tau_f()[j];
+      ++samples;
+    }
+    const std::vector<real> tau_p = w.measured_tau_p();
+    const real tau0 = w.params().rho_f() * 36;
+    std::vector<real> d(tau_f.size());
+    for (std::size_t j = 0; j < d.size(); ++j) d[j] = (tau_p[j] + tau_f[j] / samples - tau0) / tau0;
+    dev.push_back(std::move(d));
+    z = w.z();
+  }
+  const real surface = m.surface;
+  real worst_low = 0, worst_high = 0, worst_high_z = 0, worst_high_se = 0;
+  for (std::size_t j = 0; j < z.size(); ++j) {
+    real mean = 0, var = 0;
+    for (const auto& d : dev) mean += d[j] / kMomentumRealisations;
+    for (const auto& d : dev) var += (d[j] - mean) * (d[j] - mean);
+    const real se = std::sqrt(var / (kMomentumRealisations - 1) / kMomentumRealisations);
+    if (z[j] < surface + 5) {
+      EXPECT_LT(std::fabs(mean), 3 * se + 1e-12) << "z - Z = " << z[j] - surface;
+      worst_low = std::max(worst_low, std::fabs(mean));
+    } else {
+      EXPECT_LT(std::fabs(mean), 3 * se + 0.05) << "z - Z = " << z[j] - surface;
+      if (std::fabs(mean) > worst_high) worst_high = std::fabs(mean), worst_high_z = z[j] - surface, worst_high_se = se;
+    }
+  }
+  std::printf("T_avg = 4, %d realisations: |tau_p + tau_f - rho_f u*^2| / rho_f u*^2 at most %.3g below 5 d above the "
+              "bed, %.3g +- %.2g above it (at %.1f d)\n", kMomentumRealisations, worst_low, worst_high, worst_high_se,
+              worst_high_z);
+}
