@@ -339,7 +339,7 @@ TEST(WindTransport, DISABLED_DefaultCouplingIsConverged) {
 // -0.8 to -1.5 % at 0.9-1.8 errors of 0.86 %; higher, where the stress is carried by saltating
 // grains, the fluid carries less than it should: -2 % at 7 d, -4.2 +- 0.8 % at 12-30 d above the
 // bed, back to 0 above the grains (54 d). The same ensemble at T_avg = 1 gives -2.6 +- 0.2 % at
-// 12 d. That is a bias of the coupling, not noise: the solver integrates S u + B with the slope S
+// 12 d. That is a bias (many errors), likely of the time coupling: the solver integrates S u + B with the slope S
 // averaged over the last T_avg and u the current wind, while the grains feel their drag at the
 // current slope; S and u fluctuate in opposition (more grains aloft, a weaker wind), so the
 // trailing average overestimates the drag when the wind is strong and the fluid loses more
