@@ -39,12 +39,22 @@ void NeighborList::fit_columns(std::size_t n) {
   if (want != ncx_) set_columns(want);
 }
 
+// Both clamp before converting to an integer: a grain thrown far out of the box (a state blowing
+// up, before the fault checks see it at the end of the step) or a non-finite coordinate must not
+// overflow the conversion.
 std::int64_t NeighborList::cell_column(real x) const {
-  const auto ix = static_cast<std::int64_t>(x * inv_cell_x_);
-  return std::clamp<std::int64_t>(ix, 0, ncx_ - 1);
+  const real c = x * inv_cell_x_;
+  if (!(c >= 0)) return 0;  // NaN too
+  if (c >= static_cast<real>(ncx_ - 1)) return ncx_ - 1;
+  return static_cast<std::int64_t>(c);
 }
 
-std::int64_t NeighborList::cell_row(real z) const { return static_cast<std::int64_t>(std::floor(z * inv_cell_)); }
+std::int64_t NeighborList::cell_row(real z) const {
+  constexpr real kFar = 0x1p62;  // rows beyond this are all one row; row +- 1 still fits
+  const real r = std::floor(z * inv_cell_);
+  if (std::isnan(r)) return 0;
+  return static_cast<std::int64_t>(std::clamp<real>(r, -kFar, kFar));
+}
 
 void NeighborList::spatial_order(const Grains& g, std::vector<std::uint32_t>& order) {
   const std::size_t n = g.size();
