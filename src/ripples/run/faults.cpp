@@ -64,6 +64,22 @@ std::optional<Fault> find_outside(const Grains& g, real lx, real height) {
   return std::nullopt;
 }
 
+// The step wraps x back into the box once (core/box.hpp, wrap): a free grain whose next drift,
+// after the half kick, is as long as the box would leave it (and the wind's bed lookup and the
+// cell grid index by x). No run comes near this; a bed file or checkpoint with such a velocity or
+// load is refused before its first step.
+std::optional<Fault> find_box_crossing(const Grains& g, real dt, real lx) {
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (g.fixed[i]) continue;
+    const real vx = g.vx[i] + g.fx[i] * g.inv_mass[i] * (real(0.5) * dt);
+    if (std::fabs(vx * dt) < lx) continue;
+    return Fault{Fault::outside, g.id[i],
+                 fmt::format("{}: vx = {:.6g} and fx = {:.6g} would carry it {:.6g} d along x in one step (dt = {:.4g}), "
+                             "more than domain.lx = {}", grain(g, i), g.vx[i], g.fx[i], vx * dt, dt, lx)};
+  }
+  return std::nullopt;
+}
+
 std::optional<Fault> find_overlap(const Grains& g, const NeighborList& nl, real lx, real bound) {
   real worst = bound;
   std::size_t wi = 0, wj = 0;
@@ -191,7 +207,8 @@ std::optional<Fault> FaultChecker::find_in_arrays(const Simulation& sim) const {
   const Grains& g = sim.grains();
   if (auto f = find_count_change(g, count0_, volume0_)) return f;
   if (auto f = find_non_finite(g)) return f;
-  return find_outside(g, lx_, height_);
+  if (auto f = find_outside(g, lx_, height_)) return f;
+  return find_box_crossing(g, sim.params().dt, lx_);
 }
 
 std::optional<Fault> FaultChecker::find(const Simulation& sim) const {

@@ -39,6 +39,9 @@ std::optional<Fault> find_non_finite(const Grains& g);
 // The first free grain outside the box: x not in [0, lx), z below 0 (under the floor) or above
 // height (through the top wall).
 std::optional<Fault> find_outside(const Grains& g, real lx, real height);
+// The first free grain whose next step (half kick, then drift) would move it along x by the
+// length of the box or more: wrap() brings x back from one box length only.
+std::optional<Fault> find_box_crossing(const Grains& g, real dt, real lx);
 // The largest overlap among the pairs of the neighbour list and with the floor wall, if it is
 // above bound.
 std::optional<Fault> find_overlap(const Grains& g, const NeighborList& nl, real lx, real bound);

@@ -181,6 +181,10 @@ class Driver {
     bed_ = initial_bed_measure(cfg_, bed.grains);
     sim_ = std::make_unique<Simulation>(std::move(bed.grains), params, bed.springs);
     tracked_ = track_indices(cfg_, sim_->grains());  // after the constructor's first sort
+    // The grains are scanned before the wind's first solve too, which fails on a grain that a bed
+    // file's velocity throws out of the box (the fault names it; the failed solve would not).
+    checker_.emplace(cfg_, *sim_);
+    checker_->scan(*sim_);
     if (cfg_.wind.enabled) {
       sim_->enable_wind(wind_settings(cfg_.wind), bed_.phi_b, bed_.surface);
       const WindParams& w = sim_->wind()->params();
