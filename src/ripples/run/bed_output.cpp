@@ -1,5 +1,6 @@
 #include "ripples/run/bed_output.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <span>
@@ -40,6 +41,13 @@ void BedRecorder::load_state(const StateIn& s) {
   t_ = s.get_reals("time");
   z_ = s.get_lists("profiles");
   if (z_.size() != t_.size()) s.fail("profiles and time differ in length");
+  // Each profile is the wind's bed elevation, one value a column (fluid/wind.cpp): the fits at the
+  // end of the run compare them column by column.
+  const auto columns = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(cfg_.domain.lx / cfg_.wind.bed_dx)));
+  for (std::size_t i = 0; i < z_.size(); ++i)
+    if (z_[i].size() != columns)
+      s.fail(fmt::format("profile {} has {} values, not the {} columns of the bed (domain.lx / wind.bed_dx)", i,
+                         z_[i].size(), columns));
 }
 
 BedSummary BedRecorder::finish(real from) {

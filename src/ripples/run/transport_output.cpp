@@ -501,16 +501,24 @@ void TransportRecorder::load_state(const StateIn& s) {
   block_start_ = s.get_real("block_start");
   q_time_ = s.get_reals("q_time");
   q_series_ = s.get_reals("q_series");
+  if (q_time_.size() != q_series_.size())
+    s.fail(fmt::format("q_time holds {} values and q_series {}: they are sampled together", q_time_.size(),
+                       q_series_.size()));
   block_start_times_ = s.get_reals("block_start_times");
   const StateIn blocks = s.group("blocks");
   blocks_.clear();
+  // Each block's arrays have the lengths of a block of these diagnostics (summarize indexes them so).
+  TransportDiagnostics probe = diag_;
+  DiagnosticsBlock shape = probe.take_block();
+  const auto lengths = block_fields(shape);
   for (std::size_t i = 0; i < block_start_times_.size(); ++i) {
     const StateIn b = blocks.group(fmt::format("{:06d}", i));
     DiagnosticsBlock blk;
     blk.duration = b.get_real("duration");
     blk.samples = static_cast<std::size_t>(b.get_uint("samples"));
     blk.q_s = b.get_real("q_s");
-    for (const auto& [name, v] : block_fields(blk)) *v = b.get_reals(name);
+    const auto fields = block_fields(blk);
+    for (std::size_t k = 0; k < fields.size(); ++k) b.get(fields[k].first, *fields[k].second, lengths[k].second->size());
     blocks_.push_back(std::move(blk));
   }
 }
