@@ -47,12 +47,21 @@ SimParams make_sim_params(const Config& cfg, const Grains& g) {
   // configuration's check guarantees fits).
   real dmax = cfg.grain_size.diameter_max;
   for (real r : g.radius) dmax = std::max(dmax, 2 * r);
+  // The configuration's check covers its own grain sizes; a bed file or checkpoint may hold a
+  // larger grain (the grid's cells are at least one diameter of 1 d: Simulation).
+  if (!(std::floor(cfg.domain.lx / (std::max<real>(dmax, 1) + cfg.neighbor.skin)) >= 3))
+    throw ConfigError(fmt::format("a grain of diameter {:.6g} d: the neighbour grid needs 3 columns of (diameter + "
+                                  "neighbor.skin = {}) in domain.lx = {}; the grains of the bed or checkpoint do not "
+                                  "fit this box", dmax, cfg.neighbor.skin, cfg.domain.lx));
   p.skin_max = std::min(cfg.neighbor.skin_max, cfg.domain.lx / 3 - dmax);
   if (p.skin_max <= p.skin) p.skin_max = 0;  // no room above the one skin: one skin for all
   p.skin_time = cfg.neighbor.skin_time;
   p.sort_every = cfg.neighbor.sort_every;
   p.contact = {cfg.contact.kn, cfg.contact.gamma_n, cfg.contact.kt, cfg.contact.gamma_t,
                cfg.contact.mu};
+  p.contact.damping_ratio = contact_damping_ratio(cfg.contact);
+  // gamma_t / gamma_n of each pair with damping = "restitution": the configuration's.
+  p.contact.tangential_damping = cfg.contact.gamma_n > 0 ? cfg.contact.gamma_t / cfg.contact.gamma_n : real(0.5);
   const QuiescentConfig& q = cfg.quiescent;
   p.quiescent.enabled = q.enabled;
   p.quiescent.hold_depth = q.hold_depth;
