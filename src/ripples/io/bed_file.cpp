@@ -136,6 +136,11 @@ Grains load_bed(const std::string& path, BedFileInfo* info, ContactSprings* spri
   for (std::size_t i = 0; i < n; ++i) {
     if (diameter[i] <= 0) f.fail(fmt::format("/grains/diameter[{}] is not positive", i));
     if (fixed[i] > 1) f.fail(fmt::format("/grains/fixed[{}] is neither 0 nor 1", i));
+    // Inside the file's own box (a run keeps every grain there): the neighbour grid indexes by them.
+    if (!(x[i] >= 0 && x[i] < read_info.lx))
+      f.fail(fmt::format("/grains/x[{}] = {} is outside [0, lx = {})", i, x[i], read_info.lx));
+    if (!(z[i] >= 0 && z[i] <= read_info.height))
+      f.fail(fmt::format("/grains/z[{}] = {} is outside [0, height = {}]", i, z[i], read_info.height));
   }
   std::vector<std::uint64_t> sorted = id;
   std::sort(sorted.begin(), sorted.end());
