@@ -10,8 +10,13 @@ foreach(src ${RIPPLES_FUZZERS})
   get_filename_component(target ${src} NAME_WE)
   string(REGEX REPLACE "^fuzz_" "" name ${target})
   add_executable(${target} ${src})
-  # The readers live in these; a reader in a higher layer would need that layer here.
+  # The readers live in these; a reader in a higher layer would need that layer here. The targets
+  # behind the seal (fuzz_*_edit: h5_edits.hpp) run the entry points of `ripples run` and
+  # `ripples resume` (run_case, resume_case), in ripples_run.
   target_link_libraries(${target} PRIVATE ripples_config ripples_io)
+  if(name MATCHES "_edit$")
+    target_link_libraries(${target} PRIVATE ripples_run)
+  endif()
   target_compile_definitions(${target} PRIVATE RIPPLES_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   # The test suite's short run: seeds and known crashers, then RIPPLES_FUZZ_SECONDS of fuzzing.
