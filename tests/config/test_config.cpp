@@ -35,6 +35,8 @@ const std::vector<std::string> kAllKeys = {"domain.lx",
                                            "contact.kt",
                                            "contact.gamma_t",
                                            "contact.mu",
+                                           "contact.damping",
+                                           "contact.restitution",
                                            "time.dt",
                                            "time.steps_per_contact",
                                            "time.duration",
@@ -267,7 +269,7 @@ Config every_key_changed() {
   Config c;
   c.domain = {200.0 / 3, 400.5, FloorKind::flat};
   c.grain_size = {"mono", 1.1, 1.1};
-  c.contact = {4321.123456789012, 3.3, 1000.0 / 7, 0.1 + 0.2, 0.45};
+  c.contact = {4321.123456789012, 3.3, 1000.0 / 7, 0.1 + 0.2, 0.45, DampingKind::restitution, 0.75};
   c.time = {1e-3, 40, 12.5};
   c.neighbor.skin = 0.3;
   c.neighbor.skin_max = 1.75;
@@ -721,7 +723,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"Contact",
                 "[contact]\nkn_typo = 1\n",
                 {"case.toml: unknown key 'contact.kn_typo' (allowed in [contact]: kn, gamma_n, "
-                 "kt, gamma_t, mu)"}},
+                 "kt, gamma_t, mu, damping, restitution)"}},
         BadCase{"Time",
                 "[time]\nsteps = 10\n",
                 {"unknown key 'time.steps'", "allowed in [time]: dt, steps_per_contact, duration"}},

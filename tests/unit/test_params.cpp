@@ -63,3 +63,36 @@ TEST(Params, QuiescentIntervalsInSteps) {
 }
 
 }  // namespace
+
+TEST(Params, RestitutionDampingGivesTheDampingRatioOfTheRestitution) {
+  // contact.damping = "restitution": zeta such that the clamped law's e(zeta) is the one asked
+  // (e(zeta) = exp(-(zeta/w)(pi - atan2(2 zeta w, w^2 - zeta^2))), w = sqrt(1 - zeta^2), written out
+  // here); gamma_t / gamma_n of each pair the configuration's.
+  auto e_of = [](double z) {
+    const double w = std::sqrt(1 - z * z);
+    return std::exp(-(z / w) * (M_PI - std::atan2(2 * z * w, w * w - z * z)));
+  };
+  Grains g;
+  g.add(1, 5, 5);
+  const Config c = parsed("[contact]\ndamping = \"restitution\"\nrestitution = 0.7\n");
+  const SimParams p = make_sim_params(c, g);
+  EXPECT_NEAR(e_of(p.contact.damping_ratio), 0.7, 1e-12);
+  EXPECT_DOUBLE_EQ(p.contact.tangential_damping, 0.5);
+  // restitution = 0: that of two grains of diameter d under gamma_n (zeta = 4.7 / (2 sqrt(5000 / 2))).
+  const Config d = parsed("[contact]\ndamping = \"restitution\"\n");
+  EXPECT_NEAR(make_sim_params(d, g).contact.damping_ratio, 4.7 / (2 * std::sqrt(2500.0)), 1e-12);
+  // The fixed damping (the default) has none.
+  EXPECT_EQ(make_sim_params(parsed(""), g).contact.damping_ratio, 0);
+  // The automatic time step: the lightest pair's contact time under its own damping.
+  const Config light = parsed("[contact]\ndamping = \"restitution\"\nrestitution = 0.5\n[grain_size]\ndiameter_min = 0.8\n");
+  const double z = make_sim_params(light, g).contact.damping_ratio, m_eff = 0.5 * 0.512;
+  const double tc = M_PI / std::sqrt(5000 / m_eff * (1 - z * z));
+  EXPECT_NEAR(make_sim_params(light, Grains{}).dt, tc / 30, 1e-15);
+}
+
+TEST(Params, BadRestitutionsAreRefused) {
+  EXPECT_THROW(parsed("[contact]\ndamping = \"restitution\"\nrestitution = 1.2\n"), ConfigError);
+  EXPECT_THROW(parsed("[contact]\ndamping = \"restitution\"\nrestitution = 0.1\n"), ConfigError);  // below critical
+  EXPECT_THROW(parsed("[contact]\nrestitution = 0.8\n"), ConfigError);  // with the fixed damping
+  EXPECT_THROW(parsed("[contact]\ndamping = \"elastic\"\n"), ConfigError);
+}

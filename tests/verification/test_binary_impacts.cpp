@@ -40,7 +40,8 @@ struct Measured {
 };
 
 // Grain i (diameter di) moves at -v0 along z towards grain j (dj, or the floor if dj == 0).
-Measured simulate_head_on(real gamma, real di, real dj, real v0, real steps_per_contact) {
+// damping_ratio > 0: contact.damping = "restitution" (gamma unused, the pair's own from its masses).
+Measured simulate_head_on(real gamma, real di, real dj, real v0, real steps_per_contact, real damping_ratio = 0) {
   Grains g;
   const real z_far = 10;
   if (dj > 0) {
@@ -54,9 +55,11 @@ Measured simulate_head_on(real gamma, real di, real dj, real v0, real steps_per_
   p.box.height = 30;
   p.gravity = 0;
   p.contact = {5000, gamma, 5000.0 * 2 / 7, gamma / 2, 0.5};
+  p.contact.damping_ratio = damping_ratio;
   const real mi = di * di * di, mj = dj * dj * dj;
   const real m_eff = dj > 0 ? mi * mj / (mi + mj) : mi;
-  p.dt = binary_contact_time(5000, gamma, m_eff) / steps_per_contact;
+  const real g_pair = damping_ratio > 0 ? 2 * damping_ratio * std::sqrt(5000 * m_eff) : gamma;
+  p.dt = binary_contact_time(5000, g_pair, m_eff) / steps_per_contact;
   Simulation sim(std::move(g), p);
   auto gap = [&] {
     const Grains& s = sim.grains();
@@ -153,4 +156,33 @@ TEST(BinaryImpact, StepsPerContactMoveTheRestitutionByLessThanTheirBound) {
       EXPECT_NEAR(m.overlap_time, exact.overlap_time, 0.9 / n * exact.overlap_time) << n;
     }
   }
+}
+
+// contact.damping = "restitution": each pair's gamma_n = 2 zeta sqrt(k m_eff) from its masses, zeta
+// the damping ratio of the restitution asked (damping_ratio_for_restitution, from the library's
+// clamped_restitution). Every pair, whatever its sizes, and a grain on the floor, bounce with that
+// restitution: checked against this file's own closed form (clamped_impact) and against the impact
+// simulated at 300 steps per contact (its error a few 1e-4, as above). Under the fixed damping of
+// DAC12 the same pairs' restitutions spread over 0.82-0.90.
+TEST(BinaryImpact, RestitutionDampingGivesEveryPairTheSameRestitution) {
+  for (const real e : {real(0.5), real(0.8), real(0.9)}) {
+    const real zeta = damping_ratio_for_restitution(e);
+    EXPECT_NEAR(clamped_restitution(zeta), e, 1e-12);
+    struct Pair {
+      real di, dj;  // dj = 0: the floor
+    };
+    for (const Pair pr : {Pair{0.8, 0.8}, Pair{0.8, 1.2}, Pair{1.2, 1.2}, Pair{1, 1}, Pair{0.8, 0}, Pair{1.2, 0}}) {
+      const real mi = pr.di * pr.di * pr.di, mj = pr.dj * pr.dj * pr.dj;
+      const real m_eff = pr.dj > 0 ? mi * mj / (mi + mj) : mi;
+      const ClampedImpact exact = clamped_impact(5000, 2 * zeta * std::sqrt(5000 * m_eff), m_eff, 1);
+      EXPECT_NEAR(exact.restitution, e, 1e-9) << pr.di << " on " << pr.dj;
+      const Measured m = simulate_head_on(4.7, pr.di, pr.dj, 1, 300, zeta);
+      EXPECT_NEAR(m.restitution, e, 2e-3) << "e = " << e << ": " << pr.di << " on " << pr.dj;
+    }
+  }
+  // The fixed damping's spread, for contrast: the light pair bounces less than the heavy one.
+  const real light = simulate_head_on(4.7, 0.8, 0.8, 1, 300).restitution;
+  const real heavy = simulate_head_on(4.7, 1.2, 1.2, 1, 300).restitution;
+  std::printf("fixed gamma_n = 4.7: e = %.4f (0.8 d on 0.8 d), %.4f (1.2 d on 1.2 d)\n", light, heavy);
+  EXPECT_GT(heavy - light, 0.04);
 }

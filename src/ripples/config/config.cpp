@@ -110,6 +110,8 @@ constexpr std::array<Choice<BedSource>, 3> kSources{
     {{"pour", BedSource::pour}, {"file", BedSource::file}, {"grains", BedSource::grains}}};
 constexpr std::array<Choice<BedShape>, 2> kShapes{
     {{"flat", BedShape::flat}, {"sine", BedShape::sine}}};
+constexpr std::array<Choice<DampingKind>, 2> kDampings{
+    {{"fixed", DampingKind::fixed}, {"restitution", DampingKind::restitution}}};
 constexpr std::array<Choice<WindPreset>, 3> kPresets{
     {{"none", WindPreset::none}, {"earth", WindPreset::earth}, {"mars", WindPreset::mars}}};
 
@@ -162,6 +164,11 @@ void fields(V& v, S& s) {
   v.field("gamma_t", s.gamma_t,
           {non_negative, "m sqrt(g/d)", "tangential damping coefficient (default gamma_n / 2)"});
   v.field("mu", s.mu, {non_negative, "-", "Coulomb friction coefficient"});
+  v.choice("damping", s.damping, kDampings,
+           {any, "-",
+            "\"fixed\" (gamma_n, gamma_t for every pair) or \"restitution\" (each pair's from its masses, one e)"});
+  v.field("restitution", s.restitution,
+          {non_negative, "-", "damping = \"restitution\": e of every impact; 0: two d-grains' under gamma_n"});
 }
 
 template <class V, Is<TimeConfig> S>
@@ -866,6 +873,40 @@ std::pair<real, std::string> largest_grain(const Config& cfg) {
   return largest;
 }
 
+// The restitution a damping ratio can give: below 1, above that of critical damping.
+void check_contact(const ContactConfig& c) {
+  if (c.damping != DampingKind::restitution) {
+    if (c.restitution != 0)
+      config_fail("contact.restitution = {} is used with contact.damping = \"restitution\" only (it is \"fixed\": "
+                  "gamma_n and gamma_t set the damping)", c.restitution);
+    return;
+  }
+  const real lowest = clamped_restitution(real(1) - real(1e-9));
+  if (c.restitution != 0 && !(c.restitution > lowest && c.restitution < 1))
+    config_fail("contact.restitution = {} must lie in ({:.4f}, 1): above the restitution of critical damping, below "
+                "an elastic impact", c.restitution, lowest);
+  if (c.restitution == 0 && !(c.gamma_n < 2 * std::sqrt(c.kn * real(0.5))))
+    config_fail("contact.restitution = 0 takes the restitution of two grains of diameter d under contact.gamma_n = {}, "
+                "which overdamps them (critical damping 2 sqrt(kn / 2) = {:.4g}): give contact.restitution",
+                c.gamma_n, 2 * std::sqrt(c.kn * real(0.5)));
+}
+
+}  // namespace
+
+real contact_damping_ratio(const ContactConfig& c) {
+  if (c.damping != DampingKind::restitution) return 0;
+  // restitution 0: that of two grains of diameter d (m_eff = 1/2) under gamma_n.
+  const real e = c.restitution > 0 ? c.restitution : clamped_restitution(c.gamma_n / (2 * std::sqrt(c.kn * real(0.5))));
+  return damping_ratio_for_restitution(e);
+}
+
+real pair_gamma_n(const ContactConfig& c, real m_eff) {
+  const real zeta = contact_damping_ratio(c);
+  return zeta > 0 ? 2 * zeta * std::sqrt(c.kn * m_eff) : c.gamma_n;
+}
+
+namespace {
+
 void check_quiescent(const QuiescentConfig& q) {
   if (q.enabled && !(q.wake_depth < q.hold_depth))
     config_fail("quiescent.wake_depth = {} must be below quiescent.hold_depth = {}: a grain held at the one depth "
@@ -1139,6 +1180,7 @@ void validate(const Config& cfg) {
   check_grain_size(cfg.grain_size);
   check_bed_source(cfg.bed);
   check_box(cfg);
+  check_contact(cfg.contact);
   check_quiescent(cfg.quiescent);
   check_poured_bed_fits(cfg);
   check_grains_inside(cfg);
@@ -1150,7 +1192,7 @@ void validate(const Config& cfg) {
   // The lightest grains the size distribution allows (a bed file's or explicit grains' own sizes
   // are checked again when the grains are known: setup/params, choose_time_step).
   const real m = std::pow(cfg.grain_size.diameter_min, 3);
-  check_time_step(cfg, binary_contact_time(cfg.contact.kn, cfg.contact.gamma_n, m / 2),
+  check_time_step(cfg, binary_contact_time(cfg.contact.kn, pair_gamma_n(cfg.contact, m / 2), m / 2),
                   "two grains of grain_size.diameter_min");
 }
 

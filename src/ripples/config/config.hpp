@@ -23,6 +23,7 @@ enum class FloorKind { rough, flat };
 enum class BedSource { pour, file, grains };  // pour a new bed, load a saved one, list grains
 enum class BedShape { flat, sine };
 enum class WindPreset { none, earth, mars };
+enum class DampingKind { fixed, restitution };
 
 struct DomainConfig {
   real lx = 150;        // [d] periodic length along x (wind direction)
@@ -42,7 +43,21 @@ struct ContactConfig {
   real kt = 5000.0 * 2 / 7;  // [m g/d] tangential stiffness
   real gamma_t = 4.7 / 2;    // [m sqrt(g/d)] tangential damping coefficient
   real mu = 0.5;              // Coulomb friction coefficient
+  // "fixed": gamma_n and gamma_t for every pair (DAC12's; the restitution of a pair then depends on
+  // its grains' masses, e = 0.81-0.90 over diameters 0.8-1.2 d). "restitution": each pair's damping
+  // from its effective mass, for one restitution e of every binary impact (and gamma_t / gamma_n as
+  // given): gamma_n = 2 zeta sqrt(kn m_eff), zeta the damping ratio of e (docs/model.md).
+  DampingKind damping = DampingKind::fixed;
+  // damping = "restitution": e; 0: that of two grains of diameter d under gamma_n (0.866 at the
+  // defaults), so that the mean pair keeps its restitution.
+  real restitution = 0;
 };
+
+// The damping ratio zeta = gamma_n / (2 sqrt(kn m_eff)) of every pair with damping = "restitution";
+// 0 with "fixed".
+real contact_damping_ratio(const ContactConfig& c);
+// gamma_n of a pair of effective mass m_eff [m] (either damping).
+real pair_gamma_n(const ContactConfig& c, real m_eff);
 
 struct TimeConfig {
   real dt = 0;              // [sqrt(d/g)] 0 means automatic: dt = t_c / steps_per_contact

@@ -22,6 +22,7 @@ struct Arrays {
   const real* __restrict vz;
   const real* __restrict w;
   const real* __restrict r;
+  const real* __restrict im;  // inverse masses
   real* __restrict fx;
   real* __restrict fz;
   real* __restrict tq;
@@ -30,7 +31,7 @@ struct Arrays {
 
 Arrays arrays(Grains& g, const NeighborList& nl, std::vector<real>& history) {
   return {nl.start().data(), nl.partner().data(), nl.first().data(), g.x.data(), g.z.data(), g.vx.data(), g.vz.data(),
-          g.omega.data(), g.radius.data(), g.fx.data(), g.fz.data(), g.torque.data(), history.data()};
+          g.omega.data(), g.radius.data(), g.inv_mass.data(), g.fx.data(), g.fz.data(), g.torque.data(), history.data()};
 }
 
 // The contact of pair k = (i, j) (pair_interaction): advances its spring, adds -F to j and
@@ -41,8 +42,9 @@ inline bool pair_force(const Arrays& a, std::uint32_t k, std::size_t i, std::uin
   const real dx = min_image(a.x[i] - a.x[j], lx);
   const real dz = a.z[i] - a.z[j];
   const real ri = a.r[i], rj = a.r[j];
-  const PairInteraction f = pair_interaction(p, dx, dz, ri, rj, a.vx[i] - a.vx[j], a.vz[i] - a.vz[j], a.w[i], a.w[j],
-                                             a.hist[k], dt, true, collision_speed);
+  const PairInteraction f = pair_interaction(pair_contact(p, a.im[i], a.im[j]), dx, dz, ri, rj,
+                                             a.vx[i] - a.vx[j], a.vz[i] - a.vz[j], a.w[i], a.w[j], a.hist[k], dt, true,
+                                             collision_speed);
   if (!f.touch()) {
     a.hist[k] = 0;
     return false;
@@ -84,14 +86,17 @@ struct ChunkOut {
 // Pairs k0 .. k0 + m of the list (m <= kChunkPairs; partners jj = partner + k0, springs hist =
 // history + k0), their first grains in ii. A pair whose partner is at or beyond `owned` is left
 // alone (its spring too): the serial pass does it.
-// Cloned for AVX-512 and AVX2 (core/clones.hpp).
-RIPPLES_CLONES
-void pair_chunk(std::size_t m, const std::uint32_t* __restrict ii, const std::uint32_t* __restrict jj,
-                real* __restrict hist, const real* __restrict x, const real* __restrict z, const real* __restrict vx,
-                const real* __restrict vz, const real* __restrict w, const real* __restrict r, std::uint32_t owned,
-                const ContactParams p, real lx, real dt, real collision_speed, real* __restrict ofx,
-                real* __restrict ofz, real* __restrict oti, real* __restrict otj, real* __restrict ocz,
-                real* __restrict oov, std::uint32_t* __restrict oflag) {
+// kScaled: each pair's damping from its grains' inverse masses im (pair_contact; contact.damping =
+// "restitution"); otherwise p for every pair. The body is
+// inlined (flatten) into two functions cloned for AVX-512 and AVX2 (core/clones.hpp), one for each.
+template <bool kScaled>
+inline void pair_chunk_body(
+    std::size_t m, const std::uint32_t* __restrict ii, const std::uint32_t* __restrict jj, real* __restrict hist,
+    const real* __restrict x, const real* __restrict z, const real* __restrict vx, const real* __restrict vz,
+    const real* __restrict w, const real* __restrict r, const real* __restrict im, std::uint32_t owned,
+    const ContactParams p, real lx, real dt, real collision_speed, real* __restrict ofx, real* __restrict ofz,
+    real* __restrict oti, real* __restrict otj, real* __restrict ocz, real* __restrict oov,
+    std::uint32_t* __restrict oflag) {
   // (Every array a parameter of its own: GCC honours __restrict on parameters, which is what
   // lets it gather from the grains' arrays while it stores to the chunk's.)
   // The body is pair_interaction (physics/pair_interaction.hpp) written out: the same primitives
@@ -112,7 +117,9 @@ void pair_chunk(std::size_t m, const std::uint32_t* __restrict ii, const std::ui
     const PairGeometry geo = pair_geometry(dx, dz, dist, ri, rj);
     const RelativeVelocity rv = relative_velocity(geo.nx, geo.nz, vx[i] - vx[j], vz[i] - vz[j], ri, w[i], rj, w[j]);
     const real h0 = hist[q];
-    const ContactForce f = contact_force(p, geo.overlap, rv.vn, rv.vt, h0, dt);
+    // (kScaled: p.damping_ratio > 0, so contact_with_mass straight away, without pair_contact's test)
+    const ContactParams& pq = kScaled ? contact_with_mass(p, pair_mass(im[i], im[j])) : p;
+    const ContactForce f = contact_force(pq, geo.overlap, rv.vn, rv.vt, h0, dt);
     hist[q] = touch ? f.xi : (own ? real(0) : h0);
     // Zero for a pair that does not touch, so that the second pass adds without a branch.
     ofx[q] = touch ? f.fn * geo.nx - f.ft * geo.nz : real(0);
@@ -125,6 +132,19 @@ void pair_chunk(std::size_t m, const std::uint32_t* __restrict ii, const std::ui
                (static_cast<std::uint32_t>(touch && h0 == 0 && -rv.vn > collision_speed) << 1);
   }
 }
+
+#define RIPPLES_PAIR_CHUNK_PARAMS                                                                                    \
+  std::size_t m, const std::uint32_t *__restrict ii, const std::uint32_t *__restrict jj, real *__restrict hist,     \
+      const real *__restrict x, const real *__restrict z, const real *__restrict vx, const real *__restrict vz,   \
+      const real *__restrict w, const real *__restrict r, const real *__restrict im, std::uint32_t owned,          \
+      const ContactParams p, real lx, real dt, real collision_speed, real *__restrict ofx, real *__restrict ofz,   \
+      real *__restrict oti, real *__restrict otj, real *__restrict ocz, real *__restrict oov,                      \
+      std::uint32_t *__restrict oflag
+#define RIPPLES_PAIR_CHUNK_ARGS m, ii, jj, hist, x, z, vx, vz, w, r, im, owned, p, lx, dt, collision_speed, ofx, ofz, oti, otj, ocz, oov, oflag
+RIPPLES_CLONES __attribute__((flatten)) void pair_chunk(RIPPLES_PAIR_CHUNK_PARAMS) { pair_chunk_body<false>(RIPPLES_PAIR_CHUNK_ARGS); }
+RIPPLES_CLONES __attribute__((flatten)) void pair_chunk_scaled(RIPPLES_PAIR_CHUNK_PARAMS) { pair_chunk_body<true>(RIPPLES_PAIR_CHUNK_ARGS); }
+#undef RIPPLES_PAIR_CHUNK_PARAMS
+#undef RIPPLES_PAIR_CHUNK_ARGS
 
 // Contacts of grains [begin, end) with their partners below `owned` (each pair under its lower
 // index i); pairs whose partner is at or beyond `owned` belong to another thread's block and are
@@ -163,8 +183,9 @@ ContactStats pair_block(std::size_t begin, std::size_t end, std::size_t owned, c
       continue;
     }
     const std::size_t m = a.start[i1] - k0;
-    pair_chunk(m, a.first + k0, a.partner + k0, a.hist + k0, a.x, a.z, a.vx, a.vz, a.w, a.r, own, p, lx, dt,
-               log_speed, out.fx, out.fz, out.ti, out.tj, out.cz, out.overlap, out.flag);
+    (p.damping_ratio > 0 ? pair_chunk_scaled : pair_chunk)(m, a.first + k0, a.partner + k0, a.hist + k0, a.x, a.z,
+                                                         a.vx, a.vz, a.w, a.r, a.im, own, p, lx, dt, log_speed, out.fx,
+                                                         out.fz, out.ti, out.tj, out.cz, out.overlap, out.flag);
     // The loads, in the order of the list. A pair that does not touch adds zeros (no branch);
     // the pairs set aside and the collisions are rare.
     std::size_t contacts = 0;
@@ -265,7 +286,7 @@ ContactStats compute_floor_contacts(Grains& g, std::vector<real>& wall_history,
 #pragma omp parallel for schedule(static) if (n >= kParallelMinGrains) \
     reduction(+ : contacts) reduction(max : max_overlap)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const FloorInteraction f = floor_interaction(p, g.z[i], g.radius[i], g.fixed[i] == 0, g.vx[i], g.vz[i],
+    const FloorInteraction f = floor_interaction(wall_contact(p, g.inv_mass[i]), g.z[i], g.radius[i], g.fixed[i] == 0, g.vx[i], g.vz[i],
                                                  g.omega[i], wall_history[i], dt);
     if (!f.touch) {
       if (wall_history[i] != 0) wall_history[i] = 0;  // written only when not 0 already

@@ -68,14 +68,18 @@ struct RangeResult {
 };
 
 // Grains [begin, end) of first_half_step: straight-line code with selects, which GCC vectorises
-// (every array a parameter of its own, for __restrict).
-RIPPLES_CLONES
-RangeResult first_half_range(std::ptrdiff_t begin, std::ptrdiff_t end, real half_dt, real dt, real lx, real height,
-                             real gravity, const real* __restrict limit2, const ContactParams c, real* __restrict x,
-                             real* __restrict z, real* __restrict vx, real* __restrict vz, real* __restrict w,
-                             real* __restrict fx, real* __restrict fz, real* __restrict tq,
-                             const real* __restrict im, const real* __restrict ii, const real* __restrict r,
-                             real* __restrict spring, const real* __restrict rx, const real* __restrict rz) {
+// (every array a parameter of its own, for __restrict). kScaled: the floor's damping from each
+// grain's inverse mass (wall_contact; contact.damping = "restitution"). The body is inlined (flatten)
+// into two functions cloned for AVX-512 and AVX2 (core/clones.hpp), one for each.
+#define RIPPLES_FIRST_HALF_PARAMS                                                                                   \
+  std::ptrdiff_t begin, std::ptrdiff_t end, real half_dt, real dt, real lx, real height, real gravity,            \
+      const real *__restrict limit2, const ContactParams c, real *__restrict x, real *__restrict z,               \
+      real *__restrict vx, real *__restrict vz, real *__restrict w, real *__restrict fx, real *__restrict fz,     \
+      real *__restrict tq, const real *__restrict im, const real *__restrict ii, const real *__restrict r,        \
+      real *__restrict spring, const real *__restrict rx, const real *__restrict rz
+#define RIPPLES_FIRST_HALF_ARGS begin, end, half_dt, dt, lx, height, gravity, limit2, c, x, z, vx, vz, w, fx, fz, tq, im, ii, r, spring, rx, rz
+template <bool kScaled>
+inline RangeResult first_half_body(RIPPLES_FIRST_HALF_PARAMS) {
   int moved = 0;
   std::size_t contacts = 0;
   std::int64_t max_bits = 0;
@@ -91,7 +95,8 @@ RangeResult first_half_range(std::ptrdiff_t begin, std::ptrdiff_t end, real half
     const real dz = zi - rz[i];
     moved |= static_cast<int>(dx * dx + dz * dz > limit2[i]);
     // the loads: gravity, then the floor (free: im > 0)
-    const FloorInteraction f = floor_interaction(c, zi, ri, im[i] > 0, vxi, vzi, wi, spring[i], dt);
+    const ContactParams& cw = kScaled ? contact_with_mass(c, pair_mass(im[i], 0)) : c;  // (kScaled: damping_ratio > 0)
+    const FloorInteraction f = floor_interaction(cw, zi, ri, im[i] > 0, vxi, vzi, wi, spring[i], dt);
     const bool touch = f.touch;
     const real overlap = f.overlap;
     spring[i] = f.spring;
@@ -111,6 +116,15 @@ RangeResult first_half_range(std::ptrdiff_t begin, std::ptrdiff_t end, real half
   return {moved, contacts, std::bit_cast<real>(max_bits)};
 }
 
+RIPPLES_CLONES __attribute__((flatten)) RangeResult first_half_range(RIPPLES_FIRST_HALF_PARAMS) {
+  return first_half_body<false>(RIPPLES_FIRST_HALF_ARGS);
+}
+RIPPLES_CLONES __attribute__((flatten)) RangeResult first_half_range_scaled(RIPPLES_FIRST_HALF_PARAMS) {
+  return first_half_body<true>(RIPPLES_FIRST_HALF_ARGS);
+}
+#undef RIPPLES_FIRST_HALF_PARAMS
+#undef RIPPLES_FIRST_HALF_ARGS
+
 }  // namespace
 
 FirstHalfResult first_half_step(Grains& g, const FirstHalfParams& p, std::vector<real>& wall_history,
@@ -123,7 +137,7 @@ FirstHalfResult first_half_step(Grains& g, const FirstHalfParams& p, std::vector
   const real* rz = built ? z0.data() : g.radius.data();
   const real* lim = built ? limit2.data() : g.radius.data();
   auto range = [&](std::size_t begin, std::size_t end) {
-    return first_half_range(static_cast<std::ptrdiff_t>(begin), static_cast<std::ptrdiff_t>(end), p.half_dt, p.dt,
+    return (p.contact.damping_ratio > 0 ? first_half_range_scaled : first_half_range)(static_cast<std::ptrdiff_t>(begin), static_cast<std::ptrdiff_t>(end), p.half_dt, p.dt,
                             p.lx, p.height, p.gravity, lim, p.contact, g.x.data(), g.z.data(), g.vx.data(),
                             g.vz.data(), g.omega.data(), g.fx.data(), g.fz.data(), g.torque.data(),
                             g.inv_mass.data(), g.inv_inertia.data(), g.radius.data(), wall_history.data(), rx, rz);

@@ -286,7 +286,8 @@ void Simulation::rebuild_in_step(ContactStats& floor) {
   for (std::size_t i = 0; i < g_.size(); ++i) {
     if (!quiet_->woken(i)) continue;
     const FloorInteraction f =
-        floor_interaction(p_.contact, g_.z[i], g_.radius[i], true, g_.vx[i], g_.vz[i], g_.omega[i], wall_history_[i], p_.dt);
+        floor_interaction(wall_contact(p_.contact, g_.inv_mass[i]), g_.z[i], g_.radius[i], true, g_.vx[i], g_.vz[i],
+                          g_.omega[i], wall_history_[i], p_.dt);
     wall_history_[i] = f.spring;
     if (!f.touch) continue;
     g_.fx[i] += f.fx;

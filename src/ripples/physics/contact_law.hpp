@@ -22,6 +22,12 @@ struct ContactParams {
   real kt = 5000.0 * 2 / 7;  // tangential stiffness [m g/d]
   real gamma_t = 4.7 / 2;    // tangential damping coefficient [m sqrt(g/d)]
   real mu = 0.5;             // Coulomb friction coefficient
+  // contact.damping = "restitution": every pair gets the damping of one damping ratio zeta =
+  // gamma_n / (2 sqrt(k_n m_eff)), so every pair has the same restitution whatever its grains' sizes
+  // (pair_contact, physics/pair_interaction.hpp); gamma_n and gamma_t above are then not used.
+  // 0: gamma_n and gamma_t as given, for every pair (the default, DAC12's).
+  real damping_ratio = 0;
+  real tangential_damping = 0.5;  // gamma_t / gamma_n of each pair when damping_ratio > 0
 };
 
 struct ContactForce {
@@ -57,6 +63,29 @@ RIPPLES_HD inline real binary_contact_time(real kn, real gamma_n, real m_eff) {
   const real beta = gamma_n / (2 * m_eff);
   const real w2 = kn / m_eff - beta * beta;
   return w2 > 0 ? real(M_PI) / std::sqrt(w2) : real(0);
+}
+
+// The restitution of a binary normal impact under this law (the clamp F_n >= 0 included: the
+// contact ends when the force, not the overlap, returns to zero) as a function of the damping ratio
+// zeta = gamma_n / (2 sqrt(k_n m_eff)) < 1 alone: with w = sqrt(1 - zeta^2),
+//   e = exp(-(zeta / w) (pi - atan2(2 zeta w, w^2 - zeta^2)))
+// (Schwager & Poeschel, Granular Matter 9, 465 (2007), its two branches in one atan2). Above e(1-),
+// ~0.135, no damping ratio gives it.
+RIPPLES_HD inline real clamped_restitution(real zeta) {
+  const real w = std::sqrt(1 - zeta * zeta);
+  return std::exp(-(zeta / w) * (real(M_PI) - std::atan2(2 * zeta * w, w * w - zeta * zeta)));
+}
+
+// The damping ratio whose restitution is e (bisection on clamped_restitution, which falls
+// monotonically from 1 at zeta = 0); 0 for e >= 1, and just below 1 for an e no ratio reaches.
+inline real damping_ratio_for_restitution(real e) {
+  if (!(e < 1)) return 0;
+  real lo = 0, hi = 1 - real(1e-12);
+  for (int k = 0; k < 200 && hi - lo > real(1e-15); ++k) {
+    const real mid = real(0.5) * (lo + hi);
+    (clamped_restitution(mid) > e ? lo : hi) = mid;
+  }
+  return real(0.5) * (lo + hi);
 }
 
 // Geometry of a grain pair in the x-z plane. Given the separation (dx, dz) = x_i - x_j (minimum

@@ -23,6 +23,28 @@ namespace ripples {
 // The grain volume pi D^3 / 6 of a sphere of diameter D [d^3].
 RIPPLES_HD inline real grain_volume(real diameter) { return real(M_PI) / 6 * diameter * diameter * diameter; }
 
+// The contact law's parameters for one pair when every pair has the same damping ratio
+// (p.damping_ratio > 0, contact.damping = "restitution"): gamma_n = 2 zeta sqrt(k_n m_eff),
+// gamma_t = p.tangential_damping gamma_n, with m_eff = 1 / (1/m_i + 1/m_j) from the grains' inverse
+// masses (a glued grain, or one the quiescent bed holds, has 0: infinitely heavy; two such grains
+// never meet); p itself otherwise. wall_contact: a grain against the flat floor (m_eff = m_i).
+RIPPLES_HD inline ContactParams contact_with_mass(const ContactParams& p, real m_eff) {
+  ContactParams q = p;
+  q.gamma_n = 2 * p.damping_ratio * std::sqrt(p.kn * m_eff);
+  q.gamma_t = p.tangential_damping * q.gamma_n;
+  return q;
+}
+RIPPLES_HD inline real pair_mass(real inv_mass_i, real inv_mass_j) {
+  const real inv = inv_mass_i + inv_mass_j;
+  return inv > 0 ? 1 / inv : real(0);
+}
+RIPPLES_HD inline ContactParams pair_contact(const ContactParams& p, real inv_mass_i, real inv_mass_j) {
+  return p.damping_ratio > 0 ? contact_with_mass(p, pair_mass(inv_mass_i, inv_mass_j)) : p;
+}
+RIPPLES_HD inline ContactParams wall_contact(const ContactParams& p, real inv_mass) {
+  return p.damping_ratio > 0 ? contact_with_mass(p, pair_mass(inv_mass, 0)) : p;
+}
+
 struct PairInteraction {
   real fx, fz;               // the force on i (the force on j is minus it); 0 apart
   real torque_i, torque_j;   // r_i F_t and r_j F_t: both grains turn the same way; 0 apart

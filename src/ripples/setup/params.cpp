@@ -20,7 +20,8 @@ real lightest_mass(const Config& cfg, const Grains& g) {
 }  // namespace
 
 real shortest_contact_time(const Config& cfg, const Grains& g) {
-  return binary_contact_time(cfg.contact.kn, cfg.contact.gamma_n, lightest_mass(cfg, g) / 2);
+  const real m_eff = lightest_mass(cfg, g) / 2;
+  return binary_contact_time(cfg.contact.kn, pair_gamma_n(cfg.contact, m_eff), m_eff);
 }
 
 real choose_time_step(const Config& cfg, const Grains& g) {
