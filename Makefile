@@ -71,8 +71,9 @@ fuzz-build: deps
 	cmake --build build-fuzz -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
 
 # The short fuzz runs of the test suite (RIPPLES_FUZZ_SECONDS each, fuzz/CMakeLists.txt): every
-# target (config, bed, checkpoint), JOBS at once (each fuzzer is one process with its own corpus
-# and input file). FUZZ_EXCLUDE (a ctest regex, empty by default) leaves some out.
+# target (config, bed, checkpoint; behind the seal bed_edit, checkpoint_edit, runfile_edit), JOBS
+# at once (each fuzzer is one process with its own corpus and input file). FUZZ_EXCLUDE (a ctest
+# regex, empty by default) leaves some out.
 FUZZ_EXCLUDE ?=
 test-fuzz: fuzz-build
 	cd build-fuzz && ctest --output-on-failure -j $(JOBS) --timeout 900 -L fuzz $(if $(FUZZ_EXCLUDE),-E '$(FUZZ_EXCLUDE)')
