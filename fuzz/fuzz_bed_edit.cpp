@@ -9,6 +9,7 @@
 // with a given bed volume fraction).
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <filesystem>
 
 #include "fuzz_support.hpp"
@@ -35,6 +36,10 @@ struct Stop {};  // thrown by the step hook: the run started, which is all this 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   dir = ripples::fuzz::own_dir("bed");
   std::filesystem::create_directories(dir);
+  std::atexit([] {  // a crashed process leaves its folder as it was
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  });
   for (const char* name : {"rough.h5", "flat.h5", "no_contacts.h5"}) {
     const std::string path = std::string(RIPPLES_TEST_DATA_DIR) + "/fuzz/bed/" + name;
     Base b;

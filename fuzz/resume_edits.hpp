@@ -61,6 +61,13 @@ class ResumeTarget {
     }
   }
 
+  ~ResumeTarget() {  // at exit; a crashed process leaves its folder as it was
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  ResumeTarget(const ResumeTarget&) = delete;
+  ResumeTarget& operator=(const ResumeTarget&) = delete;
+
   void run(const std::uint8_t* data, std::size_t size) {
     namespace fs = std::filesystem;
     FuzzedDataProvider in(data, size);
