@@ -212,6 +212,9 @@ if check checkpoint_written 0 "done: " "$ripples" run ckpt.toml && [ -f ckpt_run
   resume_case a_bed "checkpoint.h5': not a ripples checkpoint" cp "$fuzz/bed/rough.h5" checkpoint.h5
   # The reference: the good checkpoint resumes.
   check checkpoint_resumes 0 "done: " "$ripples" resume ckpt_run --duration 0.03
+  # A finished run resumed again with its own duration runs no step (its last step lands within
+  # dt / 2 of time.duration, past it or before: not refused as "before the checkpoint").
+  check resume_finished 0 "done: " "$ripples" resume ckpt_run
 else
   fail_case checkpoint_cases "the run that writes the checkpoint failed"
 fi

@@ -631,7 +631,11 @@ std::unique_ptr<RunSession> RunSession::resume(const std::string& dir, std::opti
     cfg.diagnostics.volume_every = 1;
   if (duration) cfg.time.duration = *duration;
   validate(cfg);
-  if (cfg.time.duration + 1e-9 < t_ckpt)
+  // The last step of a run lands within dt / 2 of time.duration, before or after it (dt from the
+  // checkpoint's own count): a finished run resumed with its own duration runs no step.
+  const std::uint64_t step_ckpt = root.get_uint("step");
+  const real half_dt = step_ckpt > 0 ? real(0.5) * t_ckpt / static_cast<real>(step_ckpt) : real(0);
+  if (cfg.time.duration + half_dt + 1e-9 < t_ckpt)
     throw ConfigError(fmt::format("time.duration = {} is before the checkpoint at t = {:.6g}: the run is already past "
                                   "it; give --duration at least {:.6g}", cfg.time.duration, t_ckpt, t_ckpt));
   {
