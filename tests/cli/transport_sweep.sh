@@ -70,3 +70,10 @@ assert t["density_ratio"] == 500 and t["reynolds"] == 22
 assert sum(p["used"] for p in t["point"]) >= 2
 print(f"threshold: u_th = {u:.3f} +- {e:.3f}: passed")
 PY
+
+# The threads of a sweep's runs come from the cores it may run on: restricted to one CPU by
+# taskset, one run at a time gets one thread (on a 2-core machine, unrestricted, it would get 2).
+printf 'case = "%s"\njobs = 1\n[set]\n"time.duration" = 0.2\n[grid]\n"bed.seed" = [3]\n' "$data/cli/small_transport.toml" > "$work/one_cpu.toml"
+taskset -c 0 "$ripples" sweep "$work/one_cpu.toml" -o "$work/one_cpu" > "$work/log4" 2>&1 || { cat "$work/log4"; exit 1; }
+grep -q "1 at once (1 thread each)" "$work/log4" || { cat "$work/log4"; exit 1; }
+echo "sweep under taskset: 1 thread a run: passed"

@@ -1,6 +1,7 @@
 #include "ripples/studies/sweep.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -234,9 +235,20 @@ pid_t spawn_run(const std::string& exe, const std::string& dir, int threads) {
 
 }  // namespace
 
+namespace {
+// The cores this process may run on (its CPU affinity: `taskset -c 1 ripples sweep ...` gives 1),
+// which the runs it starts inherit; the machine's if that cannot be read.
+std::size_t usable_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return static_cast<std::size_t>(CPU_COUNT(&set));
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+}  // namespace
+
 SweepOutcome run_sweep(const SweepPlan& plan, const std::string& executable) {
   SweepOutcome out;
-  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t cores = usable_cores();
   const std::size_t jobs = plan.jobs > 0 ? plan.jobs : cores;
   const int threads = static_cast<int>(std::max<std::size_t>(1, cores / jobs));
   std::vector<const SweepRun*> todo;
