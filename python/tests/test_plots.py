@@ -45,6 +45,18 @@ def test_transport(res):
     assert figs.numbers["summary"]["q_s"][0] == res.summary["q_s"][0]
 
 
+def test_transport_of_a_run_that_moved_no_sand_says_so(ripples_executable, tmp_path):
+    # u_* = 2 on a bed at rest, below the static threshold: no hop is ever recorded.
+    case = tmp_path / "calm.toml"
+    case.write_text(open(os.path.join(REPO, "tests", "data", "cli", "small_transport.toml")).read()
+                    .replace("u_star = 6", "u_star = 2").replace("duration = 20", "duration = 4")
+                    .replace("block_time = 2", "block_time = 1").replace("average_start = 10", "average_start = 1"))
+    subprocess.run([ripples_executable, "run", str(case), "-o", str(tmp_path / "calm")], check=True,
+                   capture_output=True)
+    with pytest.raises(plots.NoData, match="no hops were recorded.*moved no sand"):
+        plots.transport(tmp_path / "calm")
+
+
 def test_transport_sweep(small_dispersion, threshold_toml):
     figs = check(plots.transport_sweep(small_dispersion, threshold_toml),
                  ["fig_s2_flux.png", "fig_2b_erosion_rate.png", "fig_s3bc_rescaled_flux.png"])

@@ -49,6 +49,10 @@ def transport(run):
     the transport summary they come from."""
     res = as_results(run)
     r = transport_summary(res.path)
+    if not np.any(r["psi_upper"] > 0) or not np.any(r["psi_bed"] > 0):
+        raise NoData(f"plot_transport: {res.path}: no hops were recorded at the bed or 5 d above it (the run moved no "
+                     f"sand: q_s = {float(r['q_s'][0]):.3g}; below the static threshold a bed at rest needs a spin-up, "
+                     "docs/wind.md)")
     figs = Figures()
     fits = {}
     zb = float(r["z_bed"][0])
@@ -71,8 +75,8 @@ def transport(run):
     # Fig. S4: hop length distributions at z = 5 d (psi_s) and at the bed (psi_b).
     le = r["length_edges"]
     lc = np.sqrt(le[1:] * le[:-1])
-    fig, axs = subplots(1, 2, figsize=(10, 4.2))
     ps, pse = r["psi_upper"], r["psi_upper_error"]
+    fig, axs = subplots(1, 2, figsize=(10, 4.2))
     ok = ps > 0
     axs[0].errorbar(lc[ok], ps[ok], yerr=pse[ok], fmt="o", ms=3, label="ripples")
     try:
