@@ -68,6 +68,16 @@ struct Progress {
     }
   }
 
+  // While a bed settles: Ctrl-C (Python's own handler is in place until the run's first step)
+  // raises KeyboardInterrupt through the run.
+  void check_interrupt() {
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) {
+      error.emplace();  // fetches the KeyboardInterrupt
+      throw CallbackFailed();
+    }
+  }
+
   // After the run let go of the C++ side (GIL held): the callback's exception, if it raised.
   void rethrow() {
     if (error) {
@@ -86,6 +96,7 @@ RunHooks hooks_for(Progress* progress, bool progress_lines, const real* duration
   h.after_step = [progress, duration, last_step](Simulation& sim) {
     if ((sim.step_count() & 63) == 0) progress->call(sim, *duration, *last_step, false);
   };
+  h.while_settling = [progress] { progress->check_interrupt(); };
   return h;
 }
 

@@ -243,3 +243,24 @@ def test_the_progress_bar_draws_with_tqdm_and_without_it(tmp_path, capsys, monke
     ripples.run(TRANSPORT, tmp_path / "lines", duration=3, progress="bar", interval=0)
     lines = [l for l in capsys.readouterr().err.splitlines() if l.startswith("[run] t = ")]
     assert lines and lines[-1].startswith("[run] t = 3.00 / 3.00 sqrt(d/g)")
+
+
+def test_ctrl_c_while_the_bed_settles_stops_the_run(tmp_path):
+    # Python's Ctrl-C (here _thread.interrupt_main, which sets the same flag as SIGINT) once the run
+    # has written config.toml, that is while its bed is poured and settles (about 50,000 steps):
+    # a KeyboardInterrupt from inside the settling, before any bed or run file is written.
+    import _thread
+    import threading
+    import time
+    folder = tmp_path / "settling"
+
+    def interrupt_when_settling():
+        while not (folder / "config.toml").exists():
+            time.sleep(0.002)
+        _thread.interrupt_main()
+
+    threading.Thread(target=interrupt_when_settling, daemon=True).start()
+    with pytest.raises(KeyboardInterrupt) as e:
+        ripples.run(TRANSPORT, folder, progress=False)
+    assert not isinstance(e.value, ripples.RunStopped)  # no run to resume: it stopped before its start
+    assert (folder / "config.toml").exists() and not (folder / "bed.h5").exists()

@@ -69,9 +69,12 @@ void write_text_file(const fs::path& path, const std::string& text) {
   if (ec) throw IoError(fmt::format("cannot rename {} to {}: {}", tmp.string(), path.string(), ec.message()));
 }
 
-Bed build_initial(const Config& cfg, bool progress_lines = true) {
-  ProgressMeter meter("settle", progress_lines ? cfg.output.progress_interval : 0);
-  auto progress = [&](const Simulation& sim) { meter.update(sim.time(), 0, sim.step_count(), sim.grains().size()); };
+Bed build_initial(const Config& cfg, const RunHooks& hooks = {}) {
+  ProgressMeter meter("settle", hooks.progress_lines ? cfg.output.progress_interval : 0);
+  auto progress = [&](const Simulation& sim) {
+    meter.update(sim.time(), 0, sim.step_count(), sim.grains().size());
+    if (hooks.while_settling) hooks.while_settling();
+  };
   SettleReport rep;
   Bed bed = initial_bed(cfg, progress, &rep);
   if (cfg.bed.source == BedSource::pour)
@@ -598,7 +601,7 @@ std::unique_ptr<RunSession> RunSession::start(const Config& cfg, const RunHooks&
   if (ec) throw IoError(fmt::format("cannot remove the old checkpoint {}/{}: {}", dir, kCheckpointName, ec.message()));
   const std::string toml = to_toml(cfg);
   write_text_file(fs::path(dir) / "config.toml", toml);
-  Bed bed = build_initial(cfg, hooks.progress_lines);
+  Bed bed = build_initial(cfg, hooks);
   choose_time_step(cfg, bed.grains);  // a given time.dt checked against these grains' contact time
   auto impl = std::make_unique<Impl>(cfg, dir, toml, hooks);
   save_bed((fs::path(dir) / "bed.h5").string(), bed.grains,

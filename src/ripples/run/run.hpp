@@ -34,6 +34,9 @@ struct RunHooks {
   // false: no progress lines (settling and run) on stderr; a caller that shows progress its own
   // way (the Python interface's callback) turns them off.
   bool progress_lines = true;
+  // Called every 0.1 sqrt(d/g) while a poured bed settles, before the run's first step (the
+  // Python interface checks for Ctrl-C there; what it throws stops the run).
+  std::function<void()> while_settling;
 };
 
 // Builds (or loads) the bed, saves it as <dir>/bed.h5 with the effective configuration as
