@@ -4,10 +4,13 @@
 # time, then compared bit for bit with an uninterrupted run of the same case, run beside it.
 #
 #   bash scripts/soak.sh [BUILD_DIR] [DURATION] [INTERRUPTIONS]
+#   SOAK_CASE=bench/cases/paper_soak.toml bash scripts/soak.sh build 60 50   # the paper's case
 #
 # DURATION: simulated time in sqrt(d/g) (default 3000: about an hour on the 2-core machine, where
 # the two runs side by side did 400 sqrt(d/g) in 12 minutes under load); INTERRUPTIONS: how many
-# times the run is stopped (default 6), spread evenly over DURATION at random moments. Output in BUILD_DIR/soak/ (kept: ref/ and test/ are complete runs).
+# times the run is stopped (default 6), spread evenly over DURATION at random moments. SOAK_CASE: a
+# case file instead of the built-in case (its checkpoints must come more often than the
+# interruptions, or a SIGKILL loses what was done since the last one). Output in BUILD_DIR/soak/ (kept: ref/ and test/ are complete runs).
 # Exit 0 if the interrupted run ends identical to the uninterrupted one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,12 +26,14 @@ cd "$work"
 export OMP_NUM_THREADS=1  # the same thread count in every process: bit for bit
 set -m                     # background jobs with SIGINT not ignored
 
-echo "soak: default case, duration $duration sqrt(d/g), $interruptions interruptions; $(date -u +%FT%TZ)"
+echo "soak: ${SOAK_CASE:-the default case}, duration $duration sqrt(d/g), $interruptions interruptions; $(date -u +%FT%TZ)"
 start=$(date +%s)
-"$ripples" run -o ref --duration "$duration" > ref.log 2>&1 &
+case_arg=()
+if [ -n "${SOAK_CASE:-}" ]; then case_arg=("$root/$SOAK_CASE"); [ -f "${case_arg[0]}" ] || { echo "soak: no case file $SOAK_CASE"; exit 1; }; fi
+"$ripples" run "${case_arg[@]}" -o ref --duration "$duration" > ref.log 2>&1 &
 ref_pid=$!
 
-"$ripples" run -o test --duration "$duration" > test.log 2>&1 &
+"$ripples" run "${case_arg[@]}" -o test --duration "$duration" > test.log 2>&1 &
 pid=$!
 signals=(KILL TERM KILL INT)
 done_early=0
