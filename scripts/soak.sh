@@ -40,10 +40,10 @@ done_early=0
 checkpoint_time() {
   /usr/bin/python3 -c "import h5py; print(float(h5py.File('test/checkpoint.h5','r').attrs['time']))" 2>/dev/null || echo 0
 }
-# Interruption i once the run is past (i + 1) / (INTERRUPTIONS + 1) of DURATION, then a random
+# Interruption i once the run is past (i + 1) / (INTERRUPTIONS + 2) of DURATION, then a random
 # 0-9 s later (between checkpoints, at an unknown step).
 for ((i = 0; i < interruptions; i++)); do
-  target=$(( duration * (i + 1) / (interruptions + 1) ))
+  target=$(( duration * (i + 1) / (interruptions + 2) ))
   while kill -0 "$pid" 2>/dev/null && [ ! -e test/checkpoint.h5 ]; do sleep 1; done
   while kill -0 "$pid" 2>/dev/null && /usr/bin/python3 -c "import sys; sys.exit(0 if $(checkpoint_time) < $target else 1)"; do
     sleep 2
@@ -54,7 +54,19 @@ for ((i = 0; i < interruptions; i++)); do
   kill -"$sig" "$pid"
   rc=0; wait "$pid" || rc=$?
   t=$(/usr/bin/python3 -c "import h5py; print(round(float(h5py.File('test/checkpoint.h5','r').attrs['time']), 3))")
-  echo "soak: interruption $((i + 1)): SIG$sig, exit code $rc, last checkpoint at t = $t; resuming"
+  # The killed run's files are readable: the checkpoint (above) and run.h5, every row the
+  # checkpoint counts of every extendible dataset.
+  /usr/bin/python3 - test <<'PY' || { echo "soak: after interruption $((i + 1)) the files are not readable"; exit 1; }
+import sys, h5py
+c = h5py.File(sys.argv[1] + "/checkpoint.h5", "r")
+names = c["run_output/extendible"][()]
+names = (names.decode() if isinstance(names, bytes) else names).split()
+f = h5py.File(sys.argv[1] + "/run.h5", "r")
+for n, r in zip(names, c["run_output/rows"][:]):
+    assert f[n].shape[0] >= r, (n, f[n].shape, r)
+    f[n][:r]
+PY
+  echo "soak: interruption $((i + 1)): SIG$sig, exit code $rc, last checkpoint at t = $t; files readable; resuming"
   case $sig in
     KILL) [ "$rc" = 137 ] || { echo "soak: SIGKILL gave exit code $rc"; exit 1; } ;;
     TERM) [ "$rc" = 143 ] || { echo "soak: SIGTERM gave exit code $rc, expected 143"; tail test.log; exit 1; } ;;
