@@ -277,9 +277,11 @@ void RunOutput::append_array_row(const std::string& name, std::span<const real> 
     h5::Id d = h5::create_dataset(impl_->file, name, H5T_NATIVE_DOUBLE, {0, row.size()}, rows);
     it = impl_->tables.emplace(name, Impl::Table{std::move(d), row.size()}).first;
   }
+  // A table made here has the caller's width; one of a reopened run.h5 has the file's, which a
+  // damaged or foreign file may not match (found by fuzz_runfile_edit).
   if (row.size() != it->second.width || row.empty())
-    throw std::invalid_argument(fmt::format("RunOutput::append_array_row: {} has rows of {} values, got {}",
-                                            name, it->second.width, row.size()));
+    throw IoError(fmt::format("'{}': {} holds rows of {} values, this run writes {}: the file does not match the "
+                              "run's checkpoint", impl_->file.path(), name, it->second.width, row.size()));
   h5::append_row(impl_->file, it->second.dataset, name, row.data());
 }
 
