@@ -137,15 +137,17 @@ struct Session {
   const Simulation& sim() const { return run->simulation(); }
 };
 
-std::unique_ptr<Session> start_session(const Config& cfg, py::object callback, double interval, bool lines) {
+// A Session whose progress goes to callback; its run is made by make_run (start or resume) with
+// the GIL released.
+template <class MakeRun>
+std::unique_ptr<Session> new_session(py::object callback, double interval, bool lines, MakeRun make_run) {
   auto s = std::make_unique<Session>();
   s->progress.callback = std::move(callback);
   s->progress.interval = interval;
   s->progress_lines = lines;
-  s->duration = cfg.time.duration;
   try {
     py::gil_scoped_release nogil;
-    s->run = RunSession::start(cfg, s->hooks());
+    s->run = make_run(s->hooks());
   } catch (const CallbackFailed&) {
     s->progress.rethrow();
   }
@@ -153,18 +155,15 @@ std::unique_ptr<Session> start_session(const Config& cfg, py::object callback, d
   return s;
 }
 
+std::unique_ptr<Session> start_session(const Config& cfg, py::object callback, double interval, bool lines) {
+  return new_session(std::move(callback), interval, lines,
+                     [&](const RunHooks& h) { return RunSession::start(cfg, h); });
+}
+
 std::unique_ptr<Session> resume_session(const std::string& dir, std::optional<real> duration, py::object callback,
                                         double interval, bool lines) {
-  auto s = std::make_unique<Session>();
-  s->progress.callback = std::move(callback);
-  s->progress.interval = interval;
-  s->progress_lines = lines;
-  {
-    py::gil_scoped_release nogil;
-    s->run = RunSession::resume(dir, duration, s->hooks());
-  }
-  s->started();
-  return s;
+  return new_session(std::move(callback), interval, lines,
+                     [&](const RunHooks& h) { return RunSession::resume(dir, duration, h); });
 }
 
 int advance(Session& s, std::uint64_t step) {
@@ -180,6 +179,22 @@ int advance(Session& s, std::uint64_t step) {
   return signal;
 }
 
+py::dict finish(Session& s) {
+  if (s.run->finished()) throw std::runtime_error("the run is finished already");
+  RunResult r;
+  {
+    py::gil_scoped_release nogil;
+    r = s.run->finish();
+  }
+  return result_dict(r);
+}
+
+// `ripples run` and `ripples resume`: to the last step, then the end.
+py::dict run_to_end(Session& s) {
+  advance(s, s.last_step);
+  return finish(s);
+}
+
 // The executable the studies start for each run: $RIPPLES_EXECUTABLE, else the one built beside
 // this module.
 std::string executable() {
@@ -192,15 +207,6 @@ std::string executable() {
   return path;
 }
 
-py::dict outcome_dict(const SweepOutcome& o) {
-  py::dict d;
-  d["ran"] = o.ran;
-  d["skipped"] = o.skipped;
-  d["failed"] = o.failed;
-  d["failures"] = o.failures;
-  return d;
-}
-
 }  // namespace
 
 void bind_runs(py::module_& m) {
@@ -208,14 +214,7 @@ void bind_runs(py::module_& m) {
       "run",
       [](const Config& cfg, py::object callback, double interval, bool lines) {
         validate(cfg);
-        auto s = start_session(cfg, std::move(callback), interval, lines);
-        advance(*s, s->last_step);
-        RunResult r;
-        {
-          py::gil_scoped_release nogil;
-          r = s->run->finish();
-        }
-        return result_dict(r);
+        return run_to_end(*start_session(cfg, std::move(callback), interval, lines));
       },
       py::arg("config"), py::arg("callback") = py::none(), py::arg("interval") = 1.0, py::arg("progress_lines") = true,
       "`ripples run` in this process: the run's files in config's output.dir; callback(info) every `interval` s of "
@@ -223,14 +222,7 @@ void bind_runs(py::module_& m) {
   m.def(
       "resume",
       [](const std::string& dir, std::optional<real> duration, py::object callback, double interval, bool lines) {
-        auto s = resume_session(dir, duration, std::move(callback), interval, lines);
-        advance(*s, s->last_step);
-        RunResult r;
-        {
-          py::gil_scoped_release nogil;
-          r = s->run->finish();
-        }
-        return result_dict(r);
+        return run_to_end(*resume_session(dir, duration, std::move(callback), interval, lines));
       },
       py::arg("dir"), py::arg("duration") = py::none(), py::arg("callback") = py::none(), py::arg("interval") = 1.0,
       py::arg("progress_lines") = true, "`ripples resume DIR [--duration T]` in this process.");
@@ -252,16 +244,7 @@ void bind_runs(py::module_& m) {
              s.progress.callback = std::move(cb);
              s.progress.interval = interval;
            }, py::arg("callback"), py::arg("interval") = 1.0)
-      .def("finish",
-           [](Session& s) {
-             if (s.run->finished()) throw std::runtime_error("the run is finished already");
-             RunResult r;
-             {
-               py::gil_scoped_release nogil;
-               r = s.run->finish();
-             }
-             return result_dict(r);
-           })
+      .def("finish", &finish)
       .def_property_readonly("finished", [](const Session& s) { return s.run->finished(); })
       .def_property_readonly("time", [](const Session& s) { return s.sim().time(); })
       .def_property_readonly("step", [](const Session& s) { return s.sim().step_count(); })
@@ -358,8 +341,7 @@ void bind_runs(py::module_& m) {
       .def_readonly("ran", &SweepOutcome::ran)
       .def_readonly("skipped", &SweepOutcome::skipped)
       .def_readonly("failed", &SweepOutcome::failed)
-      .def_readonly("failures", &SweepOutcome::failures)
-      .def("as_dict", &outcome_dict);
+      .def_readonly("failures", &SweepOutcome::failures);
   m.def(
       "threshold",
       [](const std::string& case_file, const std::string& dir, const std::vector<double>& u_stars,

@@ -873,6 +873,9 @@ std::pair<real, std::string> largest_grain(const Config& cfg) {
   return largest;
 }
 
+// The damping ratio of two grains of diameter d (m_eff = 1/2) under the fixed gamma_n.
+real mean_pair_damping_ratio(const ContactConfig& c) { return c.gamma_n / (2 * std::sqrt(c.kn * real(0.5))); }
+
 // The restitution a damping ratio can give: below 1, above that of critical damping.
 void check_contact(const ContactConfig& c) {
   if (c.damping != DampingKind::restitution) {
@@ -885,7 +888,7 @@ void check_contact(const ContactConfig& c) {
   if (c.restitution != 0 && !(c.restitution > lowest && c.restitution < 1))
     config_fail("contact.restitution = {} must lie in ({:.4f}, 1): above the restitution of critical damping, below "
                 "an elastic impact", c.restitution, lowest);
-  if (c.restitution == 0 && !(c.gamma_n < 2 * std::sqrt(c.kn * real(0.5))))
+  if (c.restitution == 0 && !(mean_pair_damping_ratio(c) < 1))
     config_fail("contact.restitution = 0 takes the restitution of two grains of diameter d under contact.gamma_n = {}, "
                 "which overdamps them (critical damping 2 sqrt(kn / 2) = {:.4g}): give contact.restitution",
                 c.gamma_n, 2 * std::sqrt(c.kn * real(0.5)));
@@ -895,8 +898,7 @@ void check_contact(const ContactConfig& c) {
 
 real contact_damping_ratio(const ContactConfig& c) {
   if (c.damping != DampingKind::restitution) return 0;
-  // restitution 0: that of two grains of diameter d (m_eff = 1/2) under gamma_n.
-  const real e = c.restitution > 0 ? c.restitution : clamped_restitution(c.gamma_n / (2 * std::sqrt(c.kn * real(0.5))));
+  const real e = c.restitution > 0 ? c.restitution : clamped_restitution(mean_pair_damping_ratio(c));
   return damping_ratio_for_restitution(e);
 }
 

@@ -87,8 +87,8 @@ struct ChunkOut {
 // history + k0), their first grains in ii. A pair whose partner is at or beyond `owned` is left
 // alone (its spring too): the serial pass does it.
 // kScaled: each pair's damping from its grains' inverse masses im (pair_contact; contact.damping =
-// "restitution"); otherwise p for every pair. The body is
-// inlined (flatten) into two functions cloned for AVX-512 and AVX2 (core/clones.hpp), one for each.
+// "restitution"); otherwise p for every pair. The body is inlined (flatten) into two functions
+// cloned for AVX-512 and AVX2 (core/clones.hpp), one for each.
 template <bool kScaled>
 inline void pair_chunk_body(
     std::size_t m, const std::uint32_t* __restrict ii, const std::uint32_t* __restrict jj, real* __restrict hist,
@@ -140,9 +140,14 @@ inline void pair_chunk_body(
       const ContactParams p, real lx, real dt, real collision_speed, real *__restrict ofx, real *__restrict ofz,   \
       real *__restrict oti, real *__restrict otj, real *__restrict ocz, real *__restrict oov,                      \
       std::uint32_t *__restrict oflag
-#define RIPPLES_PAIR_CHUNK_ARGS m, ii, jj, hist, x, z, vx, vz, w, r, im, owned, p, lx, dt, collision_speed, ofx, ofz, oti, otj, ocz, oov, oflag
-RIPPLES_CLONES __attribute__((flatten)) void pair_chunk(RIPPLES_PAIR_CHUNK_PARAMS) { pair_chunk_body<false>(RIPPLES_PAIR_CHUNK_ARGS); }
-RIPPLES_CLONES __attribute__((flatten)) void pair_chunk_scaled(RIPPLES_PAIR_CHUNK_PARAMS) { pair_chunk_body<true>(RIPPLES_PAIR_CHUNK_ARGS); }
+#define RIPPLES_PAIR_CHUNK_ARGS \
+  m, ii, jj, hist, x, z, vx, vz, w, r, im, owned, p, lx, dt, collision_speed, ofx, ofz, oti, otj, ocz, oov, oflag
+RIPPLES_CLONES __attribute__((flatten)) void pair_chunk(RIPPLES_PAIR_CHUNK_PARAMS) {
+  pair_chunk_body<false>(RIPPLES_PAIR_CHUNK_ARGS);
+}
+RIPPLES_CLONES __attribute__((flatten)) void pair_chunk_scaled(RIPPLES_PAIR_CHUNK_PARAMS) {
+  pair_chunk_body<true>(RIPPLES_PAIR_CHUNK_ARGS);
+}
 #undef RIPPLES_PAIR_CHUNK_PARAMS
 #undef RIPPLES_PAIR_CHUNK_ARGS
 
@@ -286,8 +291,8 @@ ContactStats compute_floor_contacts(Grains& g, std::vector<real>& wall_history,
 #pragma omp parallel for schedule(static) if (n >= kParallelMinGrains) \
     reduction(+ : contacts) reduction(max : max_overlap)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const FloorInteraction f = floor_interaction(wall_contact(p, g.inv_mass[i]), g.z[i], g.radius[i], g.fixed[i] == 0, g.vx[i], g.vz[i],
-                                                 g.omega[i], wall_history[i], dt);
+    const FloorInteraction f = floor_interaction(wall_contact(p, g.inv_mass[i]), g.z[i], g.radius[i], g.fixed[i] == 0,
+                                                 g.vx[i], g.vz[i], g.omega[i], wall_history[i], dt);
     if (!f.touch) {
       if (wall_history[i] != 0) wall_history[i] = 0;  // written only when not 0 already
       continue;

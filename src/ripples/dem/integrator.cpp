@@ -77,7 +77,8 @@ struct RangeResult {
       real *__restrict vx, real *__restrict vz, real *__restrict w, real *__restrict fx, real *__restrict fz,     \
       real *__restrict tq, const real *__restrict im, const real *__restrict ii, const real *__restrict r,        \
       real *__restrict spring, const real *__restrict rx, const real *__restrict rz
-#define RIPPLES_FIRST_HALF_ARGS begin, end, half_dt, dt, lx, height, gravity, limit2, c, x, z, vx, vz, w, fx, fz, tq, im, ii, r, spring, rx, rz
+#define RIPPLES_FIRST_HALF_ARGS \
+  begin, end, half_dt, dt, lx, height, gravity, limit2, c, x, z, vx, vz, w, fx, fz, tq, im, ii, r, spring, rx, rz
 template <bool kScaled>
 inline RangeResult first_half_body(RIPPLES_FIRST_HALF_PARAMS) {
   int moved = 0;
@@ -136,11 +137,12 @@ FirstHalfResult first_half_step(Grains& g, const FirstHalfParams& p, std::vector
   const real* rx = built ? x0.data() : g.radius.data();
   const real* rz = built ? z0.data() : g.radius.data();
   const real* lim = built ? limit2.data() : g.radius.data();
+  const auto kernel = p.contact.damping_ratio > 0 ? first_half_range_scaled : first_half_range;
   auto range = [&](std::size_t begin, std::size_t end) {
-    return (p.contact.damping_ratio > 0 ? first_half_range_scaled : first_half_range)(static_cast<std::ptrdiff_t>(begin), static_cast<std::ptrdiff_t>(end), p.half_dt, p.dt,
-                            p.lx, p.height, p.gravity, lim, p.contact, g.x.data(), g.z.data(), g.vx.data(),
-                            g.vz.data(), g.omega.data(), g.fx.data(), g.fz.data(), g.torque.data(),
-                            g.inv_mass.data(), g.inv_inertia.data(), g.radius.data(), wall_history.data(), rx, rz);
+    return kernel(static_cast<std::ptrdiff_t>(begin), static_cast<std::ptrdiff_t>(end), p.half_dt, p.dt, p.lx,
+                  p.height, p.gravity, lim, p.contact, g.x.data(), g.z.data(), g.vx.data(), g.vz.data(),
+                  g.omega.data(), g.fx.data(), g.fz.data(), g.torque.data(), g.inv_mass.data(),
+                  g.inv_inertia.data(), g.radius.data(), wall_history.data(), rx, rz);
   };
   RangeResult all;
   const int nt = team_size_for(n);
