@@ -4,7 +4,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
 # Sanitizer and fuzzing jobs (docs/reliability.md): -O1 with assertions, no benchmarks.
-SAN_FLAGS = -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1 -DCMAKE_C_FLAGS_DEBUG=-O1 -DRIPPLES_BENCHMARKS=OFF
+SAN_FLAGS = -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1 -DCMAKE_C_FLAGS_DEBUG=-O1 -DRIPPLES_BENCHMARKS=OFF -DRIPPLES_MPI=OFF
 # ASan+UBSan with g++: the same compiler as the Release tree, so the tests see the same numbers
 # (clang pours different beds: docs/reliability.md). TSan and libFuzzer need clang.
 ASAN_CC ?= gcc

@@ -2,7 +2,7 @@
 # (exactly: the LAYERS arguments below; ARCHITECTURE.md draws them):
 #
 #   core <- {physics, io, neighbor};  physics + neighbor <- dem;  physics + io <- fluid;
-#   dem + fluid <- engine;  physics <- config;  physics + io <- analysis;
+#   dem + fluid <- engine <- parallel;  physics <- config;  physics + io <- analysis;
 #   engine + analysis + config <- setup <- run <- studies <- app
 #
 # CMake enforces it: a layer compiles against an include tree of its own,
@@ -58,9 +58,6 @@ set(CORE_DEPS fmt::fmt)
 if(RIPPLES_OPENMP)
   list(APPEND CORE_DEPS OpenMP::OpenMP_CXX)
 endif()
-if(RIPPLES_MPI)
-  list(APPEND CORE_DEPS MPI::MPI_CXX)
-endif()
 # SHA-256 of the sealed beds and checkpoints (io/sealed_file.cpp); libhdf5-dev depends on libssl-dev.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)  # bed-profile analysis (analysis/bed_analysis)
@@ -72,6 +69,16 @@ ripples_layer(neighbor LAYERS core)                    # cell grid and Verlet li
 ripples_layer(dem LAYERS physics neighbor)             # contacts and the integrator
 ripples_layer(fluid LAYERS physics io)                 # the wind and its coupling
 ripples_layer(engine LAYERS dem fluid io)              # Simulation: the state and the step
+set(PARALLEL_DEPS)
+if(RIPPLES_MPI)
+  set(PARALLEL_DEPS MPI::MPI_CXX)
+endif()
+ripples_layer(parallel LAYERS engine DEPS ${PARALLEL_DEPS})  # MPI: the slab domain decomposition
+if(RIPPLES_MPI)
+  target_compile_definitions(ripples_parallel PUBLIC RIPPLES_WITH_MPI=1)
+else()
+  target_compile_definitions(ripples_parallel PUBLIC RIPPLES_WITH_MPI=0)
+endif()
 ripples_layer(config LAYERS physics DEPS PkgConfig::TOMLPP)  # the case's parameters
 ripples_layer(analysis LAYERS physics io DEPS PkgConfig::FFTW3)  # measurements and fits
 ripples_layer(setup LAYERS engine analysis config)     # initial grains; Config -> engine parameters
@@ -88,5 +95,5 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/ripples/dem/contacts.cpp
   "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
 
 add_executable(ripples app/main.cpp)
-target_link_libraries(ripples PRIVATE ripples_studies CLI11::CLI11)
+target_link_libraries(ripples PRIVATE ripples_studies ripples_parallel CLI11::CLI11)
 target_compile_options(ripples PRIVATE -Wall -Wextra)

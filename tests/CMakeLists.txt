@@ -28,3 +28,25 @@ foreach(script ${RIPPLES_CLI_TESTS})
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:ripples> ${CMAKE_CURRENT_SOURCE_DIR}/data)
   set_tests_properties(cli.${name} PROPERTIES TIMEOUT 600 LABELS cli)
 endforeach()
+
+# The MPI decomposition against the serial engine, on 1 to 4 ranks (--oversubscribe: more ranks
+# than cores). OpenMPI refuses to start as root unless told it may (containers, CI).
+if(RIPPLES_MPI)
+  add_executable(mpi_trajectories ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_trajectories.cpp)
+  target_link_libraries(mpi_trajectories PRIVATE ripples_parallel)
+  foreach(np 1 2 3 4)
+    add_test(NAME mpi.trajectories_np${np}
+             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np} $<TARGET_FILE:mpi_trajectories>)
+    set_tests_properties(mpi.trajectories_np${np} PROPERTIES TIMEOUT 300 LABELS mpi
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  endforeach()
+endif()
+if(RIPPLES_MPI)
+  # The commands refuse several ranks (their driver and outputs are serial) with a message.
+  add_test(NAME mpi.commands_refuse_ranks
+           COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ripples> run
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/cli/small_transport.toml -o ${CMAKE_CURRENT_BINARY_DIR}/mpi_refused)
+  set_tests_properties(mpi.commands_refuse_ranks PROPERTIES TIMEOUT 60 LABELS mpi
+    PASS_REGULAR_EXPRESSION "started on 2 MPI ranks; the commands of ripples run on one rank so far"
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endif()

@@ -16,6 +16,7 @@
 
 #include "ripples/config/config.hpp"
 #include "ripples/io/run_output.hpp"
+#include "ripples/parallel/mpi_session.hpp"
 #include "ripples/studies/dispersion_study.hpp"
 #include "ripples/run/run.hpp"
 #include "ripples/studies/sweep.hpp"
@@ -37,6 +38,19 @@ std::string self_executable(const char* argv0) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under mpirun with several ranks the engine decomposes the box (docs/cluster.md), but the
+  // run driver, its outputs and checkpoints work on one rank only so far: refuse rather than run
+  // N copies of the case that write the same files.
+  MpiSession mpi(argc, argv);
+  if (world_size() > 1) {
+    if (world_rank() == 0)
+      fmt::print(stderr,
+                 "ripples: started on {} MPI ranks; the commands of ripples run on one rank so far (the engine's "
+                 "slab decomposition is tested on its own: docs/cluster.md). Start ripples without mpirun, or "
+                 "with -np 1; threads: OMP_NUM_THREADS\n",
+                 world_size());
+    return 2;
+  }
   CLI::App app{"ripples: discrete-element simulation of wind-blown sand (Duran, Claudin & Andreotti 2014)"};
   app.set_version_flag("--version", fmt::format("ripples {} ({})", version, git_hash));
   app.require_subcommand(1);

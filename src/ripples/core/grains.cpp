@@ -38,6 +38,7 @@ void Grains::clear() {
     v->clear();
   fixed.clear();
   id.clear();
+  ghosts = 0;
 }
 
 real Grains::mass(std::size_t i) const {

@@ -29,7 +29,13 @@ struct Grains {
   std::vector<std::uint8_t> fixed;  // 1: glued (floor or user-fixed), never moves
   std::vector<std::uint64_t> id;    // stable identity, survives re-ordering
 
+  // Domain decomposition (several ranks): the last `ghosts` grains are copies of grains that
+  // other ranks own, kept for the contacts of this rank's grains; they are neither integrated
+  // nor given fluid forces here. 0 on one rank.
+  std::size_t ghosts = 0;
+
   std::size_t size() const { return x.size(); }
+  std::size_t owned() const { return x.size() - ghosts; }  // the grains this rank integrates
 
   // Appends a grain of diameter dia (in d) with the density of the reference grain:
   // mass = dia^3 m, moment of inertia = mass dia^2 / 10 (solid sphere).

@@ -12,7 +12,7 @@
 namespace ripples {
 
 void kick(Grains& g, real half_dt) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g.owned());
   real* __restrict vx = g.vx.data();
   real* __restrict vz = g.vz.data();
   real* __restrict w = g.omega.data();
@@ -30,7 +30,7 @@ void kick(Grains& g, real half_dt) {
 }
 
 void drift(Grains& g, real dt, real lx, real height) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g.owned());
   real* __restrict x = g.x.data();
   real* __restrict z = g.z.data();
   real* __restrict vz = g.vz.data();
@@ -130,8 +130,8 @@ RIPPLES_CLONES __attribute__((flatten)) RangeResult first_half_range_scaled(RIPP
 
 FirstHalfResult first_half_step(Grains& g, const FirstHalfParams& p, std::vector<real>& wall_history,
                                 std::span<const real> x0, std::span<const real> z0, std::span<const real> limit2) {
-  const std::size_t n = g.size();
-  const bool built = x0.size() == n && z0.size() == n && limit2.size() == n;
+  const std::size_t local = g.size(), n = g.owned();  // (ghosts: their owners move them)
+  const bool built = x0.size() == local && z0.size() == local && limit2.size() == local;
   // Without a list (never built) moved is set below; the kernel then reads any array it does not
   // write (its __restrict pointers must not alias one it writes).
   const real* rx = built ? x0.data() : g.radius.data();

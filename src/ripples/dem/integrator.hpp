@@ -31,6 +31,7 @@ RIPPLES_HD inline Drifted drifted(real x, real z, real vx, real vz, real r, real
   return {wrap(x + dt * vx, lx), above ? 2 * top - zi : zi, above ? -std::fabs(vz) : vz};
 }
 
+// kick, drift and first_half_step move the grains a rank owns (Grains::owned: all on one rank).
 void kick(Grains& g, real half_dt);
 void drift(Grains& g, real dt, real lx, real height);
 // Zeroes the loads and applies gravity g (along -z) to every free grain.

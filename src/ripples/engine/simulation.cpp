@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 #include <unordered_map>
 
 #include <fmt/format.h>
@@ -14,8 +15,9 @@
 
 namespace ripples {
 
-Simulation::Simulation(Grains grains, const SimParams& params, const ContactSprings& springs)
-    : g_(std::move(grains)), p_(params) {
+Simulation::Simulation(Grains grains, const SimParams& params, const ContactSprings& springs,
+                       std::shared_ptr<Domain> domain)
+    : g_(std::move(grains)), p_(params), domain_(std::move(domain)) {
   // Every grain that is not fixed moves: grains taken from another simulation's quiescent bed
   // (held: zero inverse mass) get their mass back, as Grains::add computes it.
   for (std::size_t i = 0; i < g_.size(); ++i) {
@@ -25,6 +27,11 @@ Simulation::Simulation(Grains grains, const SimParams& params, const ContactSpri
   for (real r : g_.radius) rmax = std::max(rmax, r);
   nl_.configure(p_.box.lx, p_.skin, rmax, p_.skin_max, p_.skin_time);
   wall_history_.assign(g_.size(), 0);
+  if (domain_) {
+    if (p_.quiescent.enabled)
+      throw std::invalid_argument("the quiescent bed (quiescent.enabled) runs on one rank only");
+    domain_->configure(p_.box.lx, 2 * rmax + std::max(p_.skin, p_.skin_max));
+  }
   if (p_.quiescent.enabled) quiet_ = std::make_unique<QuiescentBed>(p_.quiescent, g_.size());
   rebuild_neighbors();
   import_springs(springs);
@@ -32,8 +39,41 @@ Simulation::Simulation(Grains grains, const SimParams& params, const ContactSpri
 }
 
 void Simulation::rebuild_neighbors(bool sort) {
-  if (sort || (p_.sort_every > 0 && (sorts_ == 0 || steps_ - last_sort_step_ >= p_.sort_every))) reorder_grains();
+  if (domain_) {
+    rebuild_distributed(sort);
+    return;
+  }
+  if (sort || sort_due()) reorder_grains();
   nl_.build(g_, history_);
+}
+
+// With a domain: the owned grains that left go to their new owners (those that came are
+// appended), the owned grains are re-sorted if due, the ghosts made anew, and the contact history
+// renamed to the new indices before the build carries it over.
+void Simulation::rebuild_distributed(bool sort) {
+  domain_->migrate(g_, wall_history_, new_index_);
+  if (sort || sort_due()) {
+    const std::size_t n = g_.size();
+    nl_.spatial_order(g_, order_);
+    g_.reorder(order_, scratch_);
+    permute(wall_history_, order_, scratch_.r);
+    // where each grain of before is now: through the migration, then the sort
+    std::vector<std::uint32_t> sorted_at(n);
+    for (std::size_t k = 0; k < n; ++k) sorted_at[order_[k]] = static_cast<std::uint32_t>(k);
+    for (auto& i : new_index_)
+      if (i != NeighborList::kDropped) i = sorted_at[i];
+    ++sorts_;
+    last_sort_step_ = steps_;
+  }
+  domain_->add_ghosts(g_, wall_history_, new_index_);
+  if (!nl_.start().empty()) nl_.renumber(new_index_, history_, g_.size());
+  nl_.build(g_, history_);
+}
+
+void Simulation::on_reorder(std::function<void(std::span<const std::uint32_t>)> f) {
+  if (domain_)
+    throw std::logic_error("Simulation::on_reorder: with a domain the grains' indices change at every rebuild");
+  reorder_listeners_.push_back(std::move(f));
 }
 
 void Simulation::reorder_grains() {
@@ -71,6 +111,7 @@ void grain_arrays(G& g, F&& f) {
 }  // namespace
 
 void Simulation::save_state(StateOut& s) const {
+  if (domain_) throw std::logic_error("Simulation::save_state: not available with a domain (several ranks)");
   s.put("time", time_);
   s.put("step", steps_);
   s.put("dt", p_.dt);
@@ -223,7 +264,10 @@ void Simulation::compute_forces(real spring_dt) {
 }
 
 void Simulation::enable_wind(const WindSettings& cfg, real phi_b, real bed_surface) {
-  wind_ = std::make_unique<Wind>(cfg, p_.box.lx, p_.box.height, phi_b, bed_surface, p_.dt, p_.gravity, g_, time_);
+  Wind::RankSum rank_sum;
+  if (domain_) rank_sum = [d = domain_.get()](std::span<real> v) { d->sum(v); };
+  wind_ = std::make_unique<Wind>(cfg, p_.box.lx, p_.box.height, phi_b, bed_surface, p_.dt, p_.gravity, g_, time_,
+                                 std::move(rank_sum));
   compute_forces(0);
   wind_->discard_samples();  // the forces of the initial state are not a step
 }
@@ -248,12 +292,17 @@ void Simulation::advance(Lap&& lap) {
   const FirstHalfParams first{half, p_.dt, p_.box.lx, p_.box.height, p_.gravity, p_.contact};
   FirstHalfResult r =
       first_half_step(g_, first, wall_history_, nl_.reference_x(), nl_.reference_z(), nl_.rebuild_limit2());
+  if (domain_) r.moved = domain_->any(r.moved);  // a ghost here may have moved on its owner
   lap(&PhaseTimes::integrate);
   if (quiet_ && !r.moved && quiet_->wake_due(steps_)) {
     r.moved = true;
     quiet_->count_forced_rebuild();
   }
-  if (r.moved) rebuild_in_step(r.floor);
+  if (r.moved) {
+    rebuild_in_step(r.floor);
+  } else if (domain_) {
+    domain_->update_ghosts(g_);
+  }
   lap(&PhaseTimes::neighbor);
   pair_forces(r.floor, p_.dt);
   lap(&PhaseTimes::contacts);
@@ -319,7 +368,8 @@ real Simulation::kinetic_energy_of(std::size_t i) const {
 
 Energy Simulation::energy() const {
   Energy e;
-  for (std::size_t i = 0; i < g_.size(); ++i) {
+  const std::size_t owned = g_.owned();
+  for (std::size_t i = 0; i < owned; ++i) {
     if (g_.fixed[i]) continue;
     e.kinetic += kinetic_energy_of(i);
     const real m = g_.inv_mass[i] > 0 ? 1 / g_.inv_mass[i] : g_.mass(i);  // (held grains: from the diameter)
@@ -330,27 +380,36 @@ Energy Simulation::energy() const {
   for (std::size_t i = 0; i < g_.size(); ++i) {
     for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
       const std::uint32_t j = partner[k];
+      // With a domain a pair of an owned grain and a ghost is on both ranks: half here.
+      const real share = real(0.5) * (real(i < owned) + real(j < owned));
+      if (share == 0) continue;
       // The overlap of the step's own kernel (no velocities: the springs are not advanced).
       const PairInteraction f = pair_interaction(p_.contact, min_image(g_.x[i] - g_.x[j], p_.box.lx), g_.z[i] - g_.z[j],
                                                  g_.radius[i], g_.radius[j], 0, 0, 0, 0, history_[k], 0);
-      if (f.touch()) e.elastic += contact_energy(p_.contact, f.overlap, history_[k]);
+      if (f.touch()) e.elastic += share * contact_energy(p_.contact, f.overlap, history_[k]);
     }
+    if (i >= owned) continue;
     const FloorInteraction w =
         floor_interaction(p_.contact, g_.z[i], g_.radius[i], !g_.fixed[i], 0, 0, 0, wall_history_[i], 0);
     if (w.touch) e.elastic += contact_energy(p_.contact, w.overlap, wall_history_[i]);
+  }
+  if (domain_) {
+    real parts[3] = {e.kinetic, e.potential, e.elastic};
+    domain_->sum(parts);
+    e = {parts[0], parts[1], parts[2]};
   }
   return e;
 }
 
 real Simulation::kinetic_energy_per_free_grain() const {
-  real ke = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < g_.size(); ++i) {
+  real sums[2] = {0, 0};  // kinetic energy, free grains
+  for (std::size_t i = 0; i < g_.owned(); ++i) {
     if (g_.fixed[i]) continue;
-    ke += kinetic_energy_of(i);
-    ++n;
+    sums[0] += kinetic_energy_of(i);
+    sums[1] += 1;
   }
-  return n ? ke / static_cast<real>(n) : 0;
+  if (domain_) domain_->sum(sums);
+  return sums[1] > 0 ? sums[0] / sums[1] : 0;
 }
 
 }  // namespace ripples

@@ -18,6 +18,7 @@
 #include "ripples/core/contact_springs.hpp"
 #include "ripples/core/grains.hpp"
 #include "ripples/dem/contacts.hpp"
+#include "ripples/engine/domain.hpp"
 #include "ripples/engine/quiescent_bed.hpp"
 #include "ripples/fluid/wind.hpp"
 #include "ripples/neighbor/neighbor_list.hpp"
@@ -64,7 +65,12 @@ class Simulation {
  public:
   // springs: the contact history to start from (a saved bed); pairs not in contact are ignored.
   // The forces of the initial state are evaluated without advancing the springs.
-  Simulation(Grains grains, const SimParams& params, const ContactSprings& springs = {});
+  // domain: several ranks (engine/domain.hpp); every rank is handed the same grains and keeps its
+  // own. Then energy() and kinetic_energy_per_free_grain() are collectives, grains() holds the
+  // rank's own grains and its ghosts, and the quiescent bed, checkpoints and re-sort listeners
+  // are not available (std::invalid_argument, std::logic_error).
+  Simulation(Grains grains, const SimParams& params, const ContactSprings& springs = {},
+             std::shared_ptr<Domain> domain = {});
   // Restores a simulation saved by save_state, bit for bit: stepping it on gives the same numbers
   // as stepping the saved one on would have (at the same thread count). params must be those of
   // the saved run (its dt is checked); wind: the run's wind settings, null for none (must match
@@ -97,6 +103,8 @@ class Simulation {
   std::uint64_t step_count() const { return steps_; }
   const NeighborList& neighbors() const { return nl_; }
   const ContactStats& last_contacts() const { return stats_; }
+  // The domain decomposition (null on one rank).
+  const Domain* domain() const { return domain_.get(); }
   // The quiescent bed (null when params.quiescent is off).
   const QuiescentBed* quiescent() const { return quiet_.get(); }
 
@@ -110,7 +118,7 @@ class Simulation {
   // Spatial sorting: the grains' indices change (their ids do not). Whoever keeps per-grain data
   // by index registers here; f(order) is called after each re-sort, grain k now being grain
   // order[k] of before. sort_count() counts the re-sorts since the start of the run.
-  void on_reorder(std::function<void(std::span<const std::uint32_t>)> f) { reorder_listeners_.push_back(std::move(f)); }
+  void on_reorder(std::function<void(std::span<const std::uint32_t>)> f);
   std::uint64_t sort_count() const { return sorts_; }
   // Re-sorts now and rebuilds the neighbour list (the step does it by itself when a sort is due).
   void sort_grains() { rebuild_neighbors(true); }
@@ -141,6 +149,8 @@ class Simulation {
   void advance(Lap&& lap);  // the step, with lap(&PhaseTimes::phase) after each phase
   // The list (its reference positions are what save_state saves); re-sorts first if sort or if due.
   void rebuild_neighbors(bool sort = false);
+  void rebuild_distributed(bool sort);  // the same with a domain: migrate, re-sort, ghosts, build
+  bool sort_due() const { return p_.sort_every > 0 && (sorts_ == 0 || steps_ - last_sort_step_ >= p_.sort_every); }
   void reorder_grains();  // the sort itself: grains, history, wall springs, listeners
   real kinetic_energy_of(std::size_t i) const;  // free grain i, translation and rotation
   void import_springs(const ContactSprings& springs);
@@ -154,6 +164,7 @@ class Simulation {
   std::vector<real> wall_history_;  // tangential springs with the floor wall, one per grain
   std::unique_ptr<Wind> wind_;     // null: no fluid
   std::unique_ptr<QuiescentBed> quiet_;  // null: every grain integrated
+  std::shared_ptr<Domain> domain_;      // null: one rank
   ContactWorkspace workspace_;     // per-thread force buffers, reused every step
   ContactStats stats_;
   real time_ = 0;

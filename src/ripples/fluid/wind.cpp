@@ -22,8 +22,9 @@ real WindParams::nu() const { return std::sqrt(density_ratio - 1) / reynolds; }
 real WindParams::shields() const { return u_star * u_star / (density_ratio - 1); }
 
 Wind::Wind(const WindSettings& cfg, real lx, real height, real phi_b, real bed_surface, real dt,
-           real gravity, const Grains& g, real t_on)
-    : cfg_(cfg), params_(cfg.control), forcing_(cfg.forcing), lx_(lx), phi_b_(phi_b), gravity_(gravity), t_on_(t_on) {
+           real gravity, const Grains& g, real t_on, RankSum rank_sum)
+    : cfg_(cfg), params_(cfg.control), forcing_(cfg.forcing), lx_(lx), phi_b_(phi_b), gravity_(gravity), t_on_(t_on),
+      rank_sum_(std::move(rank_sum)) {
   fluid_ = {params_.rho_f(), params_.nu(), cfg.kappa, cfg.mixing_length_rc, cfg.mixing_length_seed};
   drag_ = {params_.rho_f(), params_.nu()};
   weight_ = std::min<real>(1, static_cast<real>(cfg.solve_every) * dt / cfg.averaging_time);
@@ -96,8 +97,8 @@ void Wind::save_state(StateOut& s) const {
   node_arrays(*this, [&](const char* name, const std::vector<real>& v) { s.put(name, std::span<const real>(v)); });
 }
 
-Wind::Wind(const WindSettings& cfg, real lx, real dt, real gravity, const StateIn& s)
-    : cfg_(cfg), params_(cfg.control), lx_(lx), gravity_(gravity) {
+Wind::Wind(const WindSettings& cfg, real lx, real dt, real gravity, const StateIn& s, RankSum rank_sum)
+    : cfg_(cfg), params_(cfg.control), lx_(lx), gravity_(gravity), rank_sum_(std::move(rank_sum)) {
   params_.u_star = s.get_real("u_star");
   forcing_.ramp_time = s.get_real("ramp_time");
   // (Checkpoints written before the spin-up existed have none.)
@@ -150,10 +151,12 @@ void Wind::reset_measured_stress() {
 
 std::vector<real> Wind::measured_tau_p() const {
   std::vector<real> tau(z_.size(), 0);
+  std::vector<real> applied = applied_sum_;
+  if (rank_sum_) rank_sum_(applied);
   const real norm = 1 / (lx_ * kBoxThickness * static_cast<real>(std::max<std::uint64_t>(applied_steps_, 1)));
   real above = 0;
   for (std::size_t k = z_.size(); k-- > 0;) {
-    above += applied_sum_[k];
+    above += applied[k];
     tau[k] = above * norm;
   }
   return tau;
@@ -327,7 +330,7 @@ Wind::Deep Wind::deep_params() const {
 }
 
 void Wind::apply_forces(Grains& g) {
-  const std::size_t n = g.size();
+  const std::size_t n = g.owned();
   const Deep deep = deep_params();
   // Grains [begin, end), their linearised drag binned into the given cell sums.
   // Two passes: every grain's zeta and the forces below the column (deep_forces, vectorised), then
@@ -393,7 +396,7 @@ void Wind::apply_forces(Grains& g) {
 
 void Wind::sample_all(const Grains& g, real w) {
   const Deep deep = deep_params();
-  for (std::size_t i = 0; i < g.size(); ++i) {
+  for (std::size_t i = 0; i < g.owned(); ++i) {
     if (g.fixed[i]) continue;
     const real zeta = deep.zeta(g.x[i], g.z[i]);
     if (zeta + g.radius[i] > deep.z_bottom)  // the grains below the column bin nothing
@@ -405,6 +408,17 @@ void Wind::sample_all(const Grains& g, real w) {
 
 // Folds the mean per step since the last solve into the running averages, with weight w.
 void Wind::fold(real w) {
+  if (rank_sum_) {
+    const std::size_t m = slope_sum_.size();
+    rank_buffer_.resize(3 * m);
+    std::copy(slope_sum_.begin(), slope_sum_.end(), rank_buffer_.begin());
+    std::copy(intercept_sum_.begin(), intercept_sum_.end(), rank_buffer_.begin() + m);
+    std::copy(volume_sum_.begin(), volume_sum_.end(), rank_buffer_.begin() + 2 * m);
+    rank_sum_(rank_buffer_);
+    std::copy(rank_buffer_.begin(), rank_buffer_.begin() + m, slope_sum_.begin());
+    std::copy(rank_buffer_.begin() + m, rank_buffer_.begin() + 2 * m, intercept_sum_.begin());
+    std::copy(rank_buffer_.begin() + 2 * m, rank_buffer_.end(), volume_sum_.begin());
+  }
   const real inv_steps = 1 / static_cast<real>(std::max<std::uint64_t>(steps_since_solve_, 1));
   const real area = lx_ * kBoxThickness;
   top_cell_ = 0;
@@ -424,12 +438,13 @@ void Wind::measure_bed(const Grains& g, bool first) {
   std::fill(column_volume_.begin(), column_volume_.end(), 0);
   const std::size_t ncol = column_volume_.size();
   const real inv_dx = static_cast<real>(ncol) / lx_;
-  for (std::size_t i = 0; i < g.size(); ++i) {
+  for (std::size_t i = 0; i < g.owned(); ++i) {
     const real dia = 2 * g.radius[i];
     auto c = static_cast<std::size_t>(g.x[i] * inv_dx);
     if (c >= ncol) c = ncol - 1;
     column_volume_[c] += grain_volume(dia);
   }
+  if (rank_sum_) rank_sum_(column_volume_);
   ripples::bed_elevation(column_volume_.data(), ncol, lx_, phi_b_, bed_now_.data());
   const real w = first ? 1 : weight_;
   for (std::size_t c = 0; c < ncol; ++c) bed_z_[c] += w * (bed_now_[c] - bed_z_[c]);

@@ -10,6 +10,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <vector>
 
 #include "ripples/core/grains.hpp"
@@ -50,17 +52,23 @@ struct WindSettings : WindNumerics {
 
 class Wind {
  public:
+  // Several ranks (a domain decomposition): sums a per-cell array over the ranks in place, with
+  // the same result on every rank, so that every rank solves the same column. The wind calls it
+  // on its grain-borne bins before each solve and on the column volumes of Z(x); the grains it
+  // is handed are then each rank's own (Grains::owned). Empty: one rank, nothing to sum.
+  using RankSum = std::function<void(std::span<real>)>;
+
   // phi_b: bed volume fraction for Z(x); bed_surface: height of the initial bed surface (the
   // column starts cfg.column_depth below it, inside the bed: grains deeper than that see no
   // wind); dt: the DEM time step; gravity: g (buoyancy rho_f g).
   // t_on: the time the wind is switched on (the ramp starts there). Throws std::runtime_error if
   // the box leaves no room for the column above its bottom.
   Wind(const WindSettings& cfg, real lx, real height, real phi_b, real bed_surface, real dt,
-       real gravity, const Grains& g, real t_on = 0);
+       real gravity, const Grains& g, real t_on = 0, RankSum rank_sum = {});
   // Restores a wind saved by save_state, as it was then, bit for bit (no start-up solve). cfg, lx,
   // dt and gravity are those of the run (the derived constants are recomputed from them); the
   // saved grid and arrays must have the sizes cfg gives (IoError naming the checkpoint otherwise).
-  Wind(const WindSettings& cfg, real lx, real dt, real gravity, const StateIn& state);
+  Wind(const WindSettings& cfg, real lx, real dt, real gravity, const StateIn& state, RankSum rank_sum = {});
   // Everything that evolves: the fluid profiles, the running averages and the sums since the last
   // solve, Z(x), the counters and u_* (docs/restart.md).
   void save_state(StateOut& state) const;
@@ -146,6 +154,8 @@ class Wind {
   // each, 4 x cells per thread), added to the shared sums in thread order (deterministic).
   std::vector<real> thread_bins_;
   std::vector<real> zeta_;  // apply_forces: each grain's zeta = z - Z(x), from its first pass
+  RankSum rank_sum_;
+  std::vector<real> rank_buffer_;  // the three bins of fold, summed over the ranks in one call
 };
 
 }  // namespace ripples

@@ -56,8 +56,8 @@ std::int64_t NeighborList::cell_row(real z) const {
   return static_cast<std::int64_t>(std::clamp<real>(r, -kFar, kFar));
 }
 
-void NeighborList::spatial_order(const Grains& g, std::vector<std::uint32_t>& order) {
-  const std::size_t n = g.size();
+void NeighborList::spatial_order(const Grains& g, std::vector<std::uint32_t>& order, std::size_t count) {
+  const std::size_t n = std::min(count, g.size());
   fit_columns(n);
   sort_key_.resize(n);
   order.resize(n);
@@ -72,23 +72,28 @@ void NeighborList::spatial_order(const Grains& g, std::vector<std::uint32_t>& or
   });
 }
 
-void NeighborList::renumber(std::span<const std::uint32_t> new_index, std::vector<real>& history) {
-  const std::size_t n = new_index.size();
+void NeighborList::renumber(std::span<const std::uint32_t> new_index, std::vector<real>& history,
+                            std::size_t new_count) {
+  const std::size_t n = new_index.size();  // before
+  if (new_count == kSameCount) new_count = n;
   if (start_.empty()) return;  // never built: no history to carry
   if (start_.size() != n + 1 || history.size() != partner_.size())
     throw std::logic_error("NeighborList::renumber: the list does not match the grains");
+  auto kept = [&](std::size_t i, std::uint32_t k) {
+    return history[k] != 0 && new_index[i] != kDropped && new_index[partner_[k]] != kDropped;
+  };
   // Counting sort of the springing pairs by their new lower index, into the old_* buffers.
-  old_start_.assign(n + 1, 0);
+  old_start_.assign(new_count + 1, 0);
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t k = start_[i]; k < start_[i + 1]; ++k)
-      if (history[k] != 0) ++old_start_[std::min(new_index[i], new_index[partner_[k]]) + 1];
-  for (std::size_t i = 0; i < n; ++i) old_start_[i + 1] += old_start_[i];
-  old_partner_.resize(old_start_[n]);
-  old_history_.resize(old_start_[n]);
+      if (kept(i, k)) ++old_start_[std::min(new_index[i], new_index[partner_[k]]) + 1];
+  for (std::size_t i = 0; i < new_count; ++i) old_start_[i + 1] += old_start_[i];
+  old_partner_.resize(old_start_[new_count]);
+  old_history_.resize(old_start_[new_count]);
   fill_.assign(old_start_.begin(), old_start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t k = start_[i]; k < start_[i + 1]; ++k) {
-      if (history[k] == 0) continue;
+      if (!kept(i, k)) continue;
       const std::uint32_t a = new_index[i], b = new_index[partner_[k]];
       const std::uint32_t slot = fill_[std::min(a, b)]++;
       old_partner_[slot] = std::max(a, b);
@@ -96,7 +101,7 @@ void NeighborList::renumber(std::span<const std::uint32_t> new_index, std::vecto
     }
   }
   // Partners sorted within each grain (a handful each: insertion sort), as build() expects.
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < new_count; ++i) {
     for (std::uint32_t k = old_start_[i] + 1; k < old_start_[i + 1]; ++k) {
       const std::uint32_t p = old_partner_[k];
       const real h = old_history_[k];

@@ -43,11 +43,17 @@ class NeighborList {
   // Spatial sorting. order becomes the grains sorted by cell, column by column along x
   // and upwards within a column (ties by index): grains that touch end up close in memory, and
   // a contiguous block of indices is a slab of the box. order[k] = the grain to put at k.
-  void spatial_order(const Grains& g, std::vector<std::uint32_t>& order);
+  // count: sort the first count grains only (the grains a rank owns, before its ghosts).
+  void spatial_order(const Grains& g, std::vector<std::uint32_t>& order, std::size_t count = SIZE_MAX);
   // Renames the grains of the current list and its history after a re-ordering (new_index[i]:
   // where grain i goes), keeping the pairs with a non-zero spring, so that the next build carries
   // the contact history over as usual. The list must be rebuilt before it is used again.
-  void renumber(std::span<const std::uint32_t> new_index, std::vector<real>& history);
+  // new_count: how many grains there are after (a rank's grains after an exchange with the other
+  // ranks); a grain with new_index kDropped is gone, and its pairs with it.
+  static constexpr std::uint32_t kDropped = UINT32_MAX;
+  static constexpr std::size_t kSameCount = SIZE_MAX;
+  void renumber(std::span<const std::uint32_t> new_index, std::vector<real>& history,
+                std::size_t new_count = kSameCount);
 
   // CSR access: the partners of grain i are partner[start[i] .. start[i+1]).
   const std::vector<std::uint32_t>& start() const { return start_; }

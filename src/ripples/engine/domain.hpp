@@ -1,0 +1,49 @@
+// How a Simulation shares its grains with other ranks: the interface a domain decomposition
+// (parallel/slab_domain) implements. One rank has none: the simulation holds every grain.
+//
+// With a domain, each rank owns the grains of its part of the box and holds, after them, ghost
+// copies of the other ranks' grains within the interaction range of its part (Grains::ghosts).
+// The step integrates and drives the owned grains only; a pair of an owned grain and a ghost is
+// computed on both ranks, each keeping the load on its own grain, so no load is sent back. The
+// contact history of such a pair is kept on both ranks and advanced alike (the scalar tangential
+// spring of a 2D pair does not depend on which grain is first).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "ripples/core/grains.hpp"
+
+namespace ripples {
+
+class Domain {
+ public:
+  virtual ~Domain() = default;
+
+  // The part of the box a grain must be within of a rank's part to be its ghost (the largest
+  // contact range plus the largest skin) and the box length; called once, before migrate.
+  virtual void configure(real lx, real halo) = 0;
+  // The grains a rank owns, by id; wall: the floor springs, one per grain, moved with them.
+  // The first call is handed every grain (the same on every rank) and keeps this rank's; later
+  // calls, at each neighbour rebuild, send the owned grains that left this rank's part to their
+  // new owners and append those that came in. The ghosts are dropped. new_index[i] is where
+  // local grain i of before is now (NeighborList::kDropped: gone), for the contact history.
+  virtual void migrate(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index) = 0;
+  // Appends the ghosts (the other ranks' grains within the halo of this rank's part, as they are
+  // now) and points new_index at those of them that were here before.
+  virtual void add_ghosts(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index) = 0;
+  // Every step without a rebuild: the ghosts' positions, velocities and spins from their owners.
+  virtual void update_ghosts(Grains& g) = 0;
+
+  // Collectives: every rank calls them in the same order.
+  virtual bool any(bool local) = 0;       // true on every rank if true on one
+  virtual real max(real local) = 0;       // the largest over the ranks
+  virtual void sum(std::span<real> v) = 0;  // in place, the same bits on every rank
+  // Every rank's owned grains, sorted by id (on every rank).
+  virtual Grains gather(const Grains& g) const = 0;
+  virtual int rank() const = 0;
+  virtual int ranks() const = 0;
+};
+
+}  // namespace ripples

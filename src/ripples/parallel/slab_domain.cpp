@@ -1,0 +1,303 @@
+#if RIPPLES_WITH_MPI
+#include "ripples/parallel/slab_domain.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "ripples/core/box.hpp"
+#include "ripples/neighbor/neighbor_list.hpp"
+
+namespace ripples {
+
+namespace {
+
+constexpr int kToLeft = 1, kToRight = 2;  // tags: the direction a message goes
+constexpr std::size_t kFields = 14;       // numbers per grain sent at a rebuild
+constexpr std::size_t kMotion = 5;        // per ghost at the other steps: x, z, vx, vz, omega
+
+MPI_Datatype mpi_real() { return sizeof(real) == sizeof(double) ? MPI_DOUBLE : MPI_FLOAT; }
+
+void pack(const Grains& g, const std::vector<real>& wall, std::size_t i, std::vector<double>& out) {
+  const double v[kFields] = {g.x[i],      g.z[i],        g.vx[i],     g.vz[i],      g.omega[i],
+                             g.fx[i],     g.fz[i],       g.torque[i], g.radius[i],  g.inv_mass[i],
+                             g.inv_inertia[i], wall[i], static_cast<double>(g.fixed[i]),
+                             std::bit_cast<double>(g.id[i])};
+  out.insert(out.end(), v, v + kFields);
+}
+
+void append(Grains& g, std::vector<real>& wall, const double* v) {
+  g.x.push_back(static_cast<real>(v[0]));
+  g.z.push_back(static_cast<real>(v[1]));
+  g.vx.push_back(static_cast<real>(v[2]));
+  g.vz.push_back(static_cast<real>(v[3]));
+  g.omega.push_back(static_cast<real>(v[4]));
+  g.fx.push_back(static_cast<real>(v[5]));
+  g.fz.push_back(static_cast<real>(v[6]));
+  g.torque.push_back(static_cast<real>(v[7]));
+  g.radius.push_back(static_cast<real>(v[8]));
+  g.inv_mass.push_back(static_cast<real>(v[9]));
+  g.inv_inertia.push_back(static_cast<real>(v[10]));
+  wall.push_back(static_cast<real>(v[11]));
+  g.fixed.push_back(static_cast<std::uint8_t>(v[12]));
+  g.id.push_back(std::bit_cast<std::uint64_t>(v[13]));
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+SlabDomain::SlabDomain(MPI_Comm comm) {
+  MPI_Comm_dup(comm, &comm_);
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &size_);
+  left_ = (rank_ + size_ - 1) % size_;
+  right_ = (rank_ + 1) % size_;
+}
+
+SlabDomain::~SlabDomain() {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (!finalized && comm_ != MPI_COMM_NULL) MPI_Comm_free(&comm_);
+}
+
+void SlabDomain::configure(real lx, real halo) {
+  lx_ = lx;
+  halo_ = halo;
+}
+
+int SlabDomain::owner_of(real x) const {
+  const auto it = std::upper_bound(bounds_.begin() + 1, bounds_.end() - 1, x);
+  return static_cast<int>(it - (bounds_.begin() + 1));
+}
+
+// Equal grain counts per slab from the initial positions (the same on every rank, so every rank
+// finds the same faces); equal widths where that would make a slab narrower than two halos.
+void SlabDomain::choose_bounds(const Grains& g) {
+  const std::size_t n = g.size();
+  const real min_width = 2 * halo_;
+  if (lx_ / size_ < min_width)
+    throw std::invalid_argument(fmt::format(
+        "the box is too short for {} ranks: each rank's slab must be at least twice the interaction range "
+        "({:.3g} d) wide, and domain.length = {:.6g} d allows at most {} ranks",
+        size_, halo_, lx_, std::max<long>(1, static_cast<long>(std::floor(lx_ / min_width)))));
+  std::vector<real> xs(g.x.begin(), g.x.end());
+  std::sort(xs.begin(), xs.end());
+  bounds_.assign(static_cast<std::size_t>(size_) + 1, 0);
+  bounds_.back() = lx_;
+  for (int r = 1; r < size_; ++r) {
+    const std::size_t k = n * static_cast<std::size_t>(r) / static_cast<std::size_t>(size_);
+    bounds_[static_cast<std::size_t>(r)] = n == 0 ? lx_ * r / size_ : (k == 0 ? xs[0] : real(0.5) * (xs[k - 1] + xs[k]));
+  }
+  bool narrow = false;
+  for (int r = 0; r < size_; ++r) narrow |= bounds_[static_cast<std::size_t>(r) + 1] - bounds_[static_cast<std::size_t>(r)] < min_width;
+  if (narrow)
+    for (int r = 1; r < size_; ++r) bounds_[static_cast<std::size_t>(r)] = lx_ * static_cast<real>(r) / static_cast<real>(size_);
+}
+
+void SlabDomain::exchange(bool known_sizes) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!known_sizes) {
+    std::uint64_t out[2] = {to_left_.size(), to_right_.size()}, in[2] = {0, 0};
+    MPI_Request req[4];
+    MPI_Irecv(&in[0], 1, MPI_UINT64_T, left_, kToRight, comm_, &req[0]);
+    MPI_Irecv(&in[1], 1, MPI_UINT64_T, right_, kToLeft, comm_, &req[1]);
+    MPI_Isend(&out[0], 1, MPI_UINT64_T, left_, kToLeft, comm_, &req[2]);
+    MPI_Isend(&out[1], 1, MPI_UINT64_T, right_, kToRight, comm_, &req[3]);
+    MPI_Waitall(4, req, MPI_STATUSES_IGNORE);
+    from_left_.resize(in[0]);
+    from_right_.resize(in[1]);
+    traffic_.messages += 2;
+    traffic_.bytes += 2 * sizeof(std::uint64_t);
+  }
+  MPI_Request req[4];
+  MPI_Irecv(from_left_.data(), static_cast<int>(from_left_.size()), MPI_DOUBLE, left_, kToRight, comm_, &req[0]);
+  MPI_Irecv(from_right_.data(), static_cast<int>(from_right_.size()), MPI_DOUBLE, right_, kToLeft, comm_, &req[1]);
+  MPI_Isend(to_left_.data(), static_cast<int>(to_left_.size()), MPI_DOUBLE, left_, kToLeft, comm_, &req[2]);
+  MPI_Isend(to_right_.data(), static_cast<int>(to_right_.size()), MPI_DOUBLE, right_, kToRight, comm_, &req[3]);
+  MPI_Waitall(4, req, MPI_STATUSES_IGNORE);
+  traffic_.messages += 2;
+  traffic_.bytes += (to_left_.size() + to_right_.size()) * sizeof(double);
+  traffic_.exchange_seconds += seconds_since(t0);
+}
+
+void SlabDomain::migrate(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index) {
+  const std::size_t before = g.size(), owned = g.owned();
+  new_index.assign(before, NeighborList::kDropped);
+  keep_.clear();
+  gone_.clear();
+  if (!distributed_) {  // every grain, the same on every rank: keep this rank's
+    choose_bounds(g);
+    for (std::size_t i = 0; i < before; ++i)
+      if (owner_of(g.x[i]) == rank_) keep_.push_back(static_cast<std::uint32_t>(i));
+  } else {
+    to_left_.clear();
+    to_right_.clear();
+    const real lo = bounds_[static_cast<std::size_t>(rank_)], hi = bounds_[static_cast<std::size_t>(rank_) + 1];
+    for (std::size_t i = 0; i < owned; ++i) {
+      const int o = owner_of(g.x[i]);
+      if (o == rank_) {
+        keep_.push_back(static_cast<std::uint32_t>(i));
+        continue;
+      }
+      // Out through the nearer face (on two ranks both neighbours are the same rank).
+      const bool rightwards = std::fabs(min_image(g.x[i] - hi, lx_)) < std::fabs(min_image(g.x[i] - lo, lx_));
+      if (o != (rightwards ? right_ : left_))
+        throw std::runtime_error(fmt::format(
+            "rank {}: grain {} at x = {:.6g} d moved past a neighbouring slab (to rank {}) between two neighbour "
+            "rebuilds; a grain moves at most half its skin between them",
+            rank_, g.id[i], g.x[i], o));
+      pack(g, wall, i, rightwards ? to_right_ : to_left_);
+    }
+  }
+  for (std::size_t i = 0, k = 0; i < before; ++i) {  // the grains not kept, by id
+    if (k < keep_.size() && keep_[k] == i) {
+      ++k;
+      continue;
+    }
+    gone_.emplace(g.id[i], static_cast<std::uint32_t>(i));
+  }
+  for (std::size_t k = 0; k < keep_.size(); ++k) new_index[keep_[k]] = static_cast<std::uint32_t>(k);
+  g.ghosts = 0;
+  g.reorder(keep_, scratch_);
+  permute(wall, keep_, scratch_.r);
+  if (!distributed_) {
+    distributed_ = true;
+    return;
+  }
+  exchange(false);
+  traffic_.from_left += from_left_.size() / kFields;
+  traffic_.from_right += from_right_.size() / kFields;
+  for (const auto* in : {&from_left_, &from_right_}) {
+    for (std::size_t k = 0; k < in->size(); k += kFields) {
+      const double* v = in->data() + k;
+      const auto it = gone_.find(std::bit_cast<std::uint64_t>(v[13]));
+      if (it != gone_.end()) new_index[it->second] = static_cast<std::uint32_t>(g.size());
+      append(g, wall, v);
+    }
+  }
+}
+
+void SlabDomain::add_ghosts(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index) {
+  const std::size_t owned = g.size();
+  const real lo = bounds_[static_cast<std::size_t>(rank_)], hi = bounds_[static_cast<std::size_t>(rank_) + 1];
+  send_left_.clear();
+  send_right_.clear();
+  to_left_.clear();
+  to_right_.clear();
+  for (std::size_t i = 0; i < owned; ++i) {
+    // (slabs at least two halos wide: a grain is near one face at most)
+    if (g.x[i] - lo < halo_) {
+      send_left_.push_back(static_cast<std::uint32_t>(i));
+      pack(g, wall, i, to_left_);
+    } else if (hi - g.x[i] < halo_) {
+      send_right_.push_back(static_cast<std::uint32_t>(i));
+      pack(g, wall, i, to_right_);
+    }
+  }
+  exchange(false);
+  ghosts_from_left_ = from_left_.size() / kFields;
+  ghosts_from_right_ = from_right_.size() / kFields;
+  for (const auto* in : {&from_left_, &from_right_}) {
+    for (std::size_t k = 0; k < in->size(); k += kFields) {
+      const double* v = in->data() + k;
+      const auto it = gone_.find(std::bit_cast<std::uint64_t>(v[13]));
+      if (it != gone_.end() && !new_index.empty()) new_index[it->second] = static_cast<std::uint32_t>(g.size());
+      append(g, wall, v);
+    }
+  }
+  g.ghosts = ghosts_from_left_ + ghosts_from_right_;
+  gone_.clear();
+}
+
+void SlabDomain::update_ghosts(Grains& g) {
+  auto motion = [&](const std::vector<std::uint32_t>& idx, std::vector<double>& out) {
+    out.resize(idx.size() * kMotion);
+    double* o = out.data();
+    for (const std::uint32_t i : idx) {
+      *o++ = g.x[i];
+      *o++ = g.z[i];
+      *o++ = g.vx[i];
+      *o++ = g.vz[i];
+      *o++ = g.omega[i];
+    }
+  };
+  motion(send_left_, to_left_);
+  motion(send_right_, to_right_);
+  from_left_.resize(ghosts_from_left_ * kMotion);
+  from_right_.resize(ghosts_from_right_ * kMotion);
+  exchange(true);
+  std::size_t i = g.owned();
+  for (const auto* in : {&from_left_, &from_right_}) {
+    for (std::size_t k = 0; k < in->size(); k += kMotion, ++i) {
+      const double* v = in->data() + k;
+      g.x[i] = static_cast<real>(v[0]);
+      g.z[i] = static_cast<real>(v[1]);
+      g.vx[i] = static_cast<real>(v[2]);
+      g.vz[i] = static_cast<real>(v[3]);
+      g.omega[i] = static_cast<real>(v[4]);
+    }
+  }
+}
+
+bool SlabDomain::any(bool local) {
+  const auto t0 = std::chrono::steady_clock::now();
+  int v = local ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_LOR, comm_);
+  traffic_.collective_seconds += seconds_since(t0);
+  return v != 0;
+}
+
+real SlabDomain::max(real local) {
+  const auto t0 = std::chrono::steady_clock::now();
+  MPI_Allreduce(MPI_IN_PLACE, &local, 1, mpi_real(), MPI_MAX, comm_);
+  traffic_.collective_seconds += seconds_since(t0);
+  return local;
+}
+
+// Reduced on rank 0 and broadcast: the same bits on every rank (an all-reduce may add in another
+// order on each rank, and every rank must solve the same fluid column).
+void SlabDomain::sum(std::span<real> v) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(v.size());
+  if (rank_ == 0)
+    MPI_Reduce(MPI_IN_PLACE, v.data(), n, mpi_real(), MPI_SUM, 0, comm_);
+  else
+    MPI_Reduce(v.data(), nullptr, n, mpi_real(), MPI_SUM, 0, comm_);
+  MPI_Bcast(v.data(), n, mpi_real(), 0, comm_);
+  traffic_.collective_seconds += seconds_since(t0);
+}
+
+Grains SlabDomain::gather(const Grains& g) const {
+  std::vector<double> mine;
+  const std::vector<real> no_wall(g.owned(), 0);
+  for (std::size_t i = 0; i < g.owned(); ++i) pack(g, no_wall, i, mine);
+  const int count = static_cast<int>(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(size_)), offsets(static_cast<std::size_t>(size_), 0);
+  MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
+  for (int r = 1; r < size_; ++r)
+    offsets[static_cast<std::size_t>(r)] = offsets[static_cast<std::size_t>(r) - 1] + counts[static_cast<std::size_t>(r) - 1];
+  std::vector<double> all(static_cast<std::size_t>(offsets.back() + counts.back()));
+  MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm_);
+  Grains out;
+  std::vector<real> wall;
+  const std::size_t n = all.size() / kFields;
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    append(out, wall, all.data() + k * kFields);
+    order[k] = static_cast<std::uint32_t>(k);
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return out.id[a] < out.id[b]; });
+  Grains::Scratch scratch;
+  out.reorder(order, scratch);
+  return out;
+}
+
+}  // namespace ripples
+#endif  // RIPPLES_WITH_MPI

@@ -1,0 +1,165 @@
+// The slab decomposition against the serial engine: run under `mpirun -np N` (tests/CMakeLists.txt
+// registers N = 1..4). Every rank steps the same small case twice more on its own, serially, as
+// the reference; the decomposed run must follow it to round-off.
+//
+// "To round-off" is measured, not assumed: the decomposition adds the loads of a grain in another
+// order than the serial run does, and so does the serial run with its grains handed over in the
+// reverse order (and not re-sorted). That second serial run is the yardstick: over the same
+// horizon the decomposed run may differ from the serial one by at most kRoundOffFactor times as
+// much as the reversed serial run does. Both are last-bit perturbations grown by the same
+// dynamics, so their ratio is of order one (1.5 when this test was written); a wrong ghost, a
+// lost contact history or a missing load gives differences of order 1e-3 d or more within the
+// horizon. On one rank there is no domain: the run is the serial one bit for bit.
+//
+// The case: a rough floor and 480 grains of diameters 0.8-1.2 d dropped on it with a drift of
+// 1.5 sqrt(g d) along x under a wind of u_* = 5 sqrt(g d) that the grains slow down: they cross
+// slab faces and the periodic seam, collide, settle and are driven, with the wind's sums reduced
+// over the ranks. Also checked: two decomposed runs are the same bit for bit.
+#include <cmath>
+#include <cstdio>
+#include <cstdint>
+#include <vector>
+
+#include <mpi.h>
+
+#include "ripples/engine/simulation.hpp"
+#include "ripples/parallel/mpi_session.hpp"
+#include "ripples/parallel/slab_domain.hpp"
+
+using namespace ripples;
+
+namespace {
+
+constexpr double kRoundOffFactor = 10;  // see above: the ratio is of order one
+constexpr std::uint64_t kSteps = 4000;    // 2 sqrt(d/g): several hundred contacts per grain
+
+struct Case {
+  Grains grains;
+  SimParams params;
+  WindSettings wind;
+};
+
+Case make_case(bool reversed) {
+  Case c;
+  c.params.box.lx = 48;
+  c.params.box.height = 40;
+  c.params.dt = 5e-4;
+  c.params.skin = 0.2;
+  c.params.sort_every = 0;
+  Grains g;
+  for (int i = 0; i < 48; ++i) g.add(1, i + 0.5, 0.5, 0, 0, 0, true);  // the rough floor
+  std::uint64_t state = 12345;
+  auto uniform = [&] {  // a fixed LCG: the same case everywhere
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  for (int row = 0; row < 12; ++row)
+    for (int k = 0; k < 40; ++k) {
+      const double dia = 0.8 + 0.4 * uniform();
+      g.add(dia, (k + 0.5) * 1.2, 1.8 + 1.3 * row, 1.5 + 0.2 * (uniform() - 0.5), 0.2 * (uniform() - 0.5));
+    }
+  for (std::size_t i = 0; i < g.size(); ++i) g.id[i] = i;
+  if (reversed) {
+    std::vector<std::uint32_t> order(g.size());
+    for (std::size_t k = 0; k < g.size(); ++k) order[k] = static_cast<std::uint32_t>(g.size() - 1 - k);
+    Grains::Scratch scratch;
+    g.reorder(order, scratch);
+  }
+  c.grains = std::move(g);
+  c.wind.control.u_star = 5;
+  return c;
+}
+
+// Sorted by id: the grains of a serial run.
+Grains by_id(const Grains& g) {
+  std::vector<std::uint32_t> order(g.size());
+  for (std::size_t k = 0; k < g.size(); ++k) order[g.id[k]] = static_cast<std::uint32_t>(k);
+  Grains out = g;
+  Grains::Scratch scratch;
+  out.reorder(order, scratch);
+  return out;
+}
+
+double largest_difference(const Grains& a, const Grains& b, real lx) {
+  double d = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    d = std::max(d, std::fabs(static_cast<double>(min_image(a.x[i] - b.x[i], lx))));
+    d = std::max(d, std::fabs(static_cast<double>(a.z[i] - b.z[i])));
+    d = std::max(d, std::fabs(static_cast<double>(a.vx[i] - b.vx[i])));
+    d = std::max(d, std::fabs(static_cast<double>(a.vz[i] - b.vz[i])));
+    d = std::max(d, std::fabs(static_cast<double>(a.omega[i] - b.omega[i])));
+  }
+  return d;
+}
+
+Simulation start(const Case& c, std::shared_ptr<Domain> domain) {
+  Simulation sim(c.grains, c.params, {}, std::move(domain));
+  sim.enable_wind(c.wind, 0.6, 16);
+  return sim;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MpiSession mpi(argc, argv);
+  const int rank = world_rank(), size = world_size();
+  bool ok = true;
+  auto fail = [&](const char* what, double value) {
+    std::fprintf(stderr, "rank %d of %d: %s (%.3g)\n", rank, size, what, value);
+    ok = false;
+  };
+
+  Case forward = make_case(false);
+  Case reversed_case = make_case(true);  // the yardstick keeps its reversed order: no re-sort
+  forward.params.sort_every = 500;  // the reference and the decomposed runs re-sort, as long runs do
+  Simulation serial = start(forward, nullptr);
+  Simulation reversed = start(reversed_case, nullptr);
+  Simulation decomposed = start(forward, make_domain());
+  Simulation again = start(forward, make_domain());
+  for (std::uint64_t s = 0; s < kSteps; ++s) {
+    serial.step();
+    reversed.step();
+    decomposed.step();
+    again.step();
+  }
+  const Grains ref = by_id(serial.grains());
+  const Grains rev = by_id(reversed.grains());
+  const Grains dec = decomposed.domain() ? decomposed.domain()->gather(decomposed.grains()) : by_id(decomposed.grains());
+  const Grains dec2 = again.domain() ? again.domain()->gather(again.grains()) : by_id(again.grains());
+  if (dec.size() != ref.size()) fail("grains lost or duplicated: count", static_cast<double>(dec.size()));
+  for (std::size_t i = 0; ok && i < dec.size(); ++i)
+    if (dec.id[i] != i) fail("grain ids not 0..n-1 after the gather: id", static_cast<double>(dec.id[i]));
+  if (!ok) abort_all(1);
+
+  const double yardstick = largest_difference(ref, rev, forward.params.box.lx);
+  const double diff = largest_difference(ref, dec, forward.params.box.lx);
+  const double repeat = largest_difference(dec, dec2, forward.params.box.lx);
+  const double allowed = kRoundOffFactor * yardstick;
+  // The horizon must stay in the round-off regime, or the yardstick says nothing.
+  if (yardstick > 1e-7) fail("the reversed serial run drifted beyond round-off: shorten the horizon", yardstick);
+  if (!(diff <= allowed)) fail("the decomposed run left the serial one by more than round-off", diff);
+  if (repeat != 0) fail("two decomposed runs differ", repeat);
+  if (size == 1 && diff != 0) fail("one rank is not the serial run bit for bit", diff);
+  const Energy e_ref = serial.energy(), e_dec = decomposed.energy();
+  const double de = std::fabs(e_ref.total() - e_dec.total()) / std::fabs(e_ref.total());
+  if (!(de < 1e-9)) fail("the energies differ (relative)", de);
+  const real q_ref = serial.wind()->tau_f()[0], q_dec = decomposed.wind()->tau_f()[0];
+  if (!(std::fabs(q_ref - q_dec) <= 1e-9 * std::fabs(q_ref))) fail("the fluid shear stress at the bed differs", q_dec - q_ref);
+
+  // Grains must have crossed slab faces and, into rank 0 from rank N - 1 (the wind blows along
+  // +x), the periodic seam, or the test did not test the migration.
+  SlabDomain::Traffic traffic;
+  if (auto* slabs = dynamic_cast<const SlabDomain*>(decomposed.domain())) traffic = slabs->traffic();
+  if (size > 1 && traffic.from_left == 0)
+    fail(rank == 0 ? "no grain crossed the periodic seam" : "no grain crossed a slab face", 0);
+  int all_ok = ok ? 1 : 0;
+  if (size > 1) MPI_Allreduce(MPI_IN_PLACE, &all_ok, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+  if (rank == 0)
+    std::printf("%d ranks: %zu grains over %llu steps; largest difference from the serial run %.3g (reversed serial "
+                "run %.3g, allowed %.3g); repeat %.3g; energy %.3g relative; rank 0: %llu grains in across the seam, %llu "
+                "messages, %llu bytes\n",
+                size, dec.size(), static_cast<unsigned long long>(kSteps), diff, yardstick, allowed, repeat, de,
+                static_cast<unsigned long long>(traffic.from_left), static_cast<unsigned long long>(traffic.messages),
+                static_cast<unsigned long long>(traffic.bytes));
+  return all_ok ? 0 : 1;
+}
