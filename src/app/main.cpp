@@ -4,6 +4,7 @@
 // after writing a final checkpoint (128 + the signal's number, as a shell reports a killed job):
 // `ripples resume DIR` continues it.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -32,6 +33,65 @@ std::string self_executable(const char* argv0) {
   std::error_code ec;
   const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
   return ec ? std::string(argv0) : p.string();
+}
+
+// The options that make a study command one step of itself or its Slurm jobs (docs/cluster.md),
+// the same on `sweep`, `threshold` and `dispersion`.
+struct StudyCli {
+  bool slurm = false, gather = false;
+  std::optional<std::size_t> point;
+  SlurmOptions options;
+};
+
+// The --slurm options, which the jobs' command lines leave out; all but --slurm take a value.
+const std::vector<std::string> kSlurmValueOptions = {"--slurm-time", "--slurm-gather-time", "--slurm-partition",
+                                                     "--slurm-account", "--slurm-cpus", "--sbatch"};
+
+void add_study_options(CLI::App* cmd, StudyCli& s) {
+  auto* slurm = cmd->add_flag("--slurm", s.slurm,
+                              "run nothing: write DIR/slurm/, a Slurm job array of the points, a gather job after it "
+                              "and submit.sh (docs/cluster.md)");
+  auto* point = cmd->add_option("--point", s.point, "run point K (0, 1, ...) alone, no summary: an array task's step");
+  auto* gather = cmd->add_flag("--gather", s.gather,
+                               "run nothing: the summary (and fit) of the finished runs of DIR, as at the end of a run");
+  slurm->excludes(point)->excludes(gather);
+  point->excludes(gather);
+  const std::string group = "Slurm (with --slurm)";
+  cmd->add_option("--slurm-time", s.options.time, "time limit of each array task (sbatch --time, e.g. 12:00:00)")
+      ->needs(slurm)->group(group);
+  cmd->add_option("--slurm-gather-time", s.options.gather_time, "time limit of the gather job")
+      ->capture_default_str()->needs(slurm)->group(group);
+  cmd->add_option("--slurm-partition", s.options.partition, "sbatch --partition")->needs(slurm)->group(group);
+  cmd->add_option("--slurm-account", s.options.account, "sbatch --account")->needs(slurm)->group(group);
+  cmd->add_option("--slurm-cpus", s.options.cpus, "cores of each task (sbatch --cpus-per-task; its OMP_NUM_THREADS)")
+      ->capture_default_str()->needs(slurm)->group(group);
+  cmd->add_option("--sbatch", s.options.extra, "another sbatch option for every job, e.g. --sbatch=--qos=long")
+      ->allow_extra_args(false)->needs(slurm)->group(group);
+}
+
+// The step the options ask for. With --slurm, the command line the jobs run: this one, by the
+// absolute path of this executable, without the --slurm options, run from the current folder.
+StudyStep study_step(const StudyCli& s, int argc, char** argv, const std::string& executable) {
+  StudyStep step;
+  if (s.point) step = {StudyStep::Kind::point, *s.point, {}, {}, {}};
+  if (s.gather) step.kind = StudyStep::Kind::gather;
+  if (!s.slurm) return step;
+  step.kind = StudyStep::Kind::slurm;
+  step.slurm = s.options;
+  step.command = {executable};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto is = [&](const std::string& o) { return a == o || a.rfind(o + "=", 0) == 0; };
+    if (a == "--slurm") continue;
+    const auto o = std::find_if(kSlurmValueOptions.begin(), kSlurmValueOptions.end(), is);
+    if (o == kSlurmValueOptions.end()) {
+      step.command.push_back(a);
+    } else if (a == *o) {
+      ++i;  // its value, the next word
+    }
+  }
+  step.workdir = std::filesystem::current_path().string();
+  return step;
 }
 
 }  // namespace
@@ -68,6 +128,8 @@ int main(int argc, char** argv) {
   sweep->add_option("file", sweep_file, "sweep file (TOML: case, set, grid, run; docs/transport.md)")->required();
   sweep->add_option("-o,--output", sweep_dir, "output folder of the sweep")->required();
   sweep->add_option("-j,--jobs", sweep_jobs, "runs at once (default: the sweep file's jobs, else the cores)");
+  StudyCli sweep_step;
+  add_study_options(sweep, sweep_step);
 
   std::string th_case, th_dir;
   std::vector<double> th_u;
@@ -102,6 +164,9 @@ int main(int argc, char** argv) {
   bool dis_fit_only = false;
   dispersion->add_flag("--fit-only", dis_fit_only,
                        "run nothing: fit the runs of DIR already finished (the same --modes and --seeds as the sweep)");
+  StudyCli dis_step;
+  add_study_options(dispersion, dis_step);
+  dispersion->get_option("--fit-only")->excludes("--slurm")->excludes("--point")->excludes("--gather");
 
   auto* threshold = app.add_subcommand("threshold", "measure u_th: runs at several u_*, fit of q_s(u_*)");
   threshold->add_option("case", th_case, "case file (TOML); the built-in case without one");
@@ -115,6 +180,11 @@ int main(int argc, char** argv) {
                         "first blow the bed at this u_* [sqrt(g d)] and start every run from its final state, in "
                         "transport (needed below the static threshold)");
   threshold->add_option("--spin-up-duration", th_spin_time, "simulated time of the spin-up run [sqrt(d/g)]")->capture_default_str();
+  StudyCli th_step;
+  add_study_options(threshold, th_step);
+  bool th_spin_only = false;
+  threshold->add_flag("--spin-up-only", th_spin_only, "run the spin-up run alone (the first job of --slurm)")
+      ->needs("--spin-up")->excludes("--slurm")->excludes("--point")->excludes("--gather");
 
   try {
     app.parse(argc, argv);
@@ -132,15 +202,20 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    const std::string exe = self_executable(argv[0]);
     if (*sweep) {
       SweepPlan plan = load_sweep(sweep_file, sweep_dir);
       if (sweep_jobs > 0) plan.jobs = sweep_jobs;
-      return report_sweep(run_sweep(plan, self_executable(argv[0])), sweep_dir);
+      return run_study_step(plan, study_step(sweep_step, argc, argv, exe), "sweep", exe).code;
     }
     if (*dispersion)
       return run_dispersion(dis_case, dis_dir, dis_modes, dis_amp, dis_duration, dis_jobs, dis_flat, dis_seeds, dis_with,
-                            dis_fit_only, self_executable(argv[0]));
-    if (*threshold) return run_threshold(th_case, th_dir, th_u, th_duration, th_jobs, th_spin, th_spin_time, self_executable(argv[0]));
+                            dis_fit_only, exe, study_step(dis_step, argc, argv, exe));
+    if (*threshold) {
+      StudyStep step = study_step(th_step, argc, argv, exe);
+      if (th_spin_only) step.kind = StudyStep::Kind::spin_up;
+      return run_threshold(th_case, th_dir, th_u, th_duration, th_jobs, th_spin, th_spin_time, exe, step);
+    }
     if (*bed) {
       const std::size_t n = make_bed(load(bed_cfg_file), bed_out);
       fmt::print("wrote {} ({} grains)\n", bed_out, n);

@@ -217,7 +217,7 @@ std::size_t add_dispersion_folder(const std::string& dir, const WindParams& wind
 int run_dispersion(const std::string& case_file, const std::string& dir, const std::vector<int>& modes,
                    double amplitude, std::optional<double> duration, std::size_t jobs, const std::string& flat_bed,
                    const std::vector<std::uint64_t>& seeds, const std::vector<std::string>& with, bool fit_only,
-                   const std::string& executable) {
+                   const std::string& executable, const StudyStep& step) {
   std::string origin, base_dir;
   const std::string text = read_case(case_file, origin, base_dir);
   if (modes.size() < 3 && with.empty())
@@ -254,7 +254,9 @@ int run_dispersion(const std::string& case_file, const std::string& dir, const s
   // Nothing runs with --fit-only: the fit of the runs already finished (a sweep still going, or stopped).
   if (fit_only && !std::filesystem::is_directory(dir))
     throw ConfigError(fmt::format("dispersion: --fit-only: {} is not a folder of runs", dir));
-  const int code = fit_only ? 0 : report_sweep(run_sweep(plan, executable), dir);
+  const StepResult step_result = fit_only ? StepResult{0, true} : run_study_step(plan, step, "dispersion", executable);
+  if (!step_result.fit) return step_result.code;
+  const int code = step_result.code;
   DispersionRuns m;
   std::size_t done = 0;
   for (const SweepRow& row : read_sweep_results(plan)) {

@@ -11,6 +11,7 @@
 
 #include "ripples/analysis/dispersion_fit.hpp"
 #include "ripples/config/toml_file.hpp"
+#include "ripples/studies/sweep.hpp"
 
 namespace ripples {
 
@@ -28,10 +29,11 @@ std::string dispersion_toml(const DispersionFit& fit, std::span<const GrowthPoin
 // The sweep over modes (x seeds) of the case in case_file ("" for the built-in case) into dir, then
 // the fit of its finished runs and of the --with folders' (runs at the same wind); flat_bed: a run
 // from a flat bed whose emerged wavelength is compared with the most unstable one. executable: the
-// ripples binary the runs are started with. Returns the exit code (3 if a run failed).
+// ripples binary the runs are started with. step: all of it or one step (a point, the gather = the
+// fit with the summary table, the Slurm scripts). Returns the exit code (3 if a run failed).
 int run_dispersion(const std::string& case_file, const std::string& dir, const std::vector<int>& modes,
                    double amplitude, std::optional<double> duration, std::size_t jobs, const std::string& flat_bed,
                    const std::vector<std::uint64_t>& seeds, const std::vector<std::string>& with, bool fit_only,
-                   const std::string& executable);
+                   const std::string& executable, const StudyStep& step = {});
 
 }  // namespace ripples

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include <fmt/format.h>
@@ -246,25 +247,18 @@ std::size_t usable_cores() {
 }
 }  // namespace
 
-SweepOutcome run_sweep(const SweepPlan& plan, const std::string& executable) {
-  SweepOutcome out;
-  const std::size_t cores = usable_cores();
-  const std::size_t jobs = plan.jobs > 0 ? plan.jobs : cores;
-  const int threads = static_cast<int>(std::max<std::size_t>(1, cores / jobs));
-  std::vector<const SweepRun*> todo;
-  for (const SweepRun& r : plan.runs) {
-    if (finished(plan, r)) {
-      ++out.skipped;
-      continue;
-    }
-    fs::create_directories(fs::path(plan.dir) / r.name);
-    std::ofstream f(fs::path(plan.dir) / r.name / "case.toml");
-    f << to_toml(r.config);
-    if (!f) throw IoError(fmt::format("sweep: cannot write {}/{}/case.toml", plan.dir, r.name));
-    todo.push_back(&r);
-  }
-  fmt::print(stderr, "[sweep] {} runs: {} finished already, {} to run, {} at once ({} thread{} each)\n",
-             plan.runs.size(), out.skipped, todo.size(), jobs, threads, threads > 1 ? "s" : "");
+namespace {
+// The case file the run's process reads.
+void write_case(const SweepPlan& plan, const SweepRun& r) {
+  fs::create_directories(fs::path(plan.dir) / r.name);
+  std::ofstream f(fs::path(plan.dir) / r.name / "case.toml");
+  f << to_toml(r.config);
+  if (!f) throw IoError(fmt::format("sweep: cannot write {}/{}/case.toml", plan.dir, r.name));
+}
+
+// Runs `todo` (their case files written), `jobs` at once with `threads` each, counted into out.
+void run_runs(const SweepPlan& plan, const std::vector<const SweepRun*>& todo, std::size_t jobs, int threads,
+              const std::string& executable, SweepOutcome& out) {
   std::map<pid_t, const SweepRun*> running;
   std::size_t next = 0, done = 0;
   while (next < todo.size() || !running.empty()) {
@@ -291,8 +285,91 @@ SweepOutcome run_sweep(const SweepPlan& plan, const std::string& executable) {
       fmt::print(stderr, "[sweep] FAILED {}: exit code {} (log: {}/{}/log.txt)\n", r->name, code, plan.dir, r->name);
     }
   }
+}
+
+// OMP_NUM_THREADS when it is a count (an array task's, from its --cpus-per-task), else the cores.
+int point_threads() {
+  const char* env = std::getenv("OMP_NUM_THREADS");
+  char* end = nullptr;
+  const long n = env ? std::strtol(env, &end, 10) : 0;
+  if (env && end != env && *end == 0 && n >= 1 && n <= 4096) return static_cast<int>(n);
+  return static_cast<int>(usable_cores());
+}
+}  // namespace
+
+SweepOutcome run_sweep(const SweepPlan& plan, const std::string& executable) {
+  SweepOutcome out;
+  const std::size_t cores = usable_cores();
+  const std::size_t jobs = plan.jobs > 0 ? plan.jobs : cores;
+  const int threads = static_cast<int>(std::max<std::size_t>(1, cores / jobs));
+  std::vector<const SweepRun*> todo;
+  for (const SweepRun& r : plan.runs) {
+    if (finished(plan, r)) {
+      ++out.skipped;
+      continue;
+    }
+    write_case(plan, r);
+    todo.push_back(&r);
+  }
+  fmt::print(stderr, "[sweep] {} runs: {} finished already, {} to run, {} at once ({} thread{} each)\n",
+             plan.runs.size(), out.skipped, todo.size(), jobs, threads, threads > 1 ? "s" : "");
+  run_runs(plan, todo, jobs, threads, executable, out);
   write_sweep_summary(plan, read_sweep_results(plan));
   return out;
+}
+
+SweepOutcome run_sweep_point(const SweepPlan& plan, std::size_t index, const std::string& executable) {
+  if (index >= plan.runs.size())
+    config_fail("--point {}: the study has {} points (0 to {})", index, plan.runs.size(), plan.runs.size() - 1);
+  const SweepRun& r = plan.runs[index];
+  SweepOutcome out;
+  if (finished(plan, r)) {
+    ++out.skipped;
+    return out;
+  }
+  const int threads = point_threads();
+  write_case(plan, r);
+  fmt::print(stderr, "[sweep] point {} of {} to run ({} thread{})\n", index, plan.runs.size(), threads,
+             threads > 1 ? "s" : "");
+  run_runs(plan, {&r}, 1, threads, executable, out);
+  return out;
+}
+
+StepResult run_study_step(const SweepPlan& plan, const StudyStep& step, const std::string& name,
+                          const std::string& executable, bool spin_up) {
+  switch (step.kind) {
+    case StudyStep::Kind::all:
+      return {report_sweep(run_sweep(plan, executable), plan.dir), true};
+    case StudyStep::Kind::point: {
+      const SweepOutcome o = run_sweep_point(plan, step.point, executable);
+      const std::string run = (fs::path(plan.dir) / plan.runs[step.point].name).string();
+      if (o.skipped > 0) fmt::print("{} --point {}: {} is finished already; nothing run\n", name, step.point, run);
+      if (o.ran > 0) fmt::print("{} --point {}: finished {}\n", name, step.point, run);
+      for (const auto& f : o.failures) fmt::print(stderr, "ripples: run failed: {}\n", f);
+      return {o.failed > 0 ? 3 : 0, false};
+    }
+    case StudyStep::Kind::gather: {
+      if (!fs::is_directory(plan.dir)) config_fail("{} --gather: {} is not a folder of runs", name, plan.dir);
+      const std::vector<SweepRow> rows = read_sweep_results(plan);
+      write_sweep_summary(plan, rows);
+      std::size_t done = 0;
+      for (const SweepRow& row : rows) {
+        done += row.finished ? 1 : 0;
+        if (!row.finished)
+          fmt::print(stderr, "ripples: not finished: {}/{} (no summary.toml)\n", plan.dir, row.run->name);
+      }
+      fmt::print("{} --gather: {} of the {} runs finished; summary in {}/summary.csv and summary.h5\n", name, done,
+                 rows.size(), plan.dir);
+      return {done < rows.size() ? 3 : 0, true};
+    }
+    case StudyStep::Kind::slurm: {
+      SlurmStudy s{name, plan.dir, plan.runs.size(), step.command, step.workdir, spin_up};
+      return {write_slurm_scripts(s, step.slurm), false};
+    }
+    case StudyStep::Kind::spin_up:
+      break;
+  }
+  throw std::logic_error("run_study_step: a spin-up step is the threshold study's own");
 }
 
 TransportSummary read_summary_toml(const std::string& path) {

@@ -21,6 +21,7 @@
 
 #include "ripples/config/config.hpp"
 #include "ripples/run/transport_output.hpp"
+#include "ripples/studies/slurm.hpp"
 
 namespace ripples {
 
@@ -55,6 +56,10 @@ struct SweepOutcome {
 // each as `<executable> run <name>/case.toml -o <name>` with its output in <name>/log.txt and
 // OMP_NUM_THREADS = max(1, cores / jobs). Then writes DIR/summary.csv and DIR/summary.h5.
 SweepOutcome run_sweep(const SweepPlan& plan, const std::string& executable);
+// Run `index` of the plan alone, as run_sweep runs it (an array task of --slurm): skipped when
+// finished, else run in the foreground with OMP_NUM_THREADS as this process has it (else its
+// cores). No summary: the gather step writes it. ConfigError if there is no such run.
+SweepOutcome run_sweep_point(const SweepPlan& plan, std::size_t index, const std::string& executable);
 
 // One row per run: the swept values and the run's summary.toml (missing: not finished).
 struct SweepRow {
@@ -71,6 +76,29 @@ TransportSummary read_summary_toml(const std::string& path);
 // Prints what a sweep did (runs, failures); returns 3 when a run failed (the others are kept and
 // summarised), else 0: the exit code of the sweep commands.
 int report_sweep(const SweepOutcome& o, const std::string& dir);
+
+// What a study command does with its plan (docs/cluster.md): every run here (all, the default);
+// one of them (point: an array task, `--point K`); only the end, the summary of the finished runs
+// and the caller's fit (gather: `--gather`); or the Slurm scripts that do these (slurm: `--slurm`).
+// spin_up: `ripples threshold --spin-up-only`, its spin-up run alone.
+struct StudyStep {
+  enum class Kind { all, point, gather, slurm, spin_up };
+  Kind kind = Kind::all;
+  std::size_t point = 0;
+  SlurmOptions slurm;
+  std::vector<std::string> command;  // (slurm) the command line as given, without the --slurm options
+  std::string workdir;               // (slurm) where it was given
+};
+
+// The step's part of the plan: all: run_sweep and report_sweep; point: run_sweep_point; gather: the
+// summary of the finished runs (exit code 3 if some are not); slurm: write_slurm_scripts (name: the
+// command; spin_up: a spin-up job first). fit: whether the caller's fit follows (all, gather).
+struct StepResult {
+  int code = 0;
+  bool fit = false;
+};
+StepResult run_study_step(const SweepPlan& plan, const StudyStep& step, const std::string& name,
+                          const std::string& executable, bool spin_up = false);
 
 // The text of a case file ("" for the built-in case), its name for messages (origin) and the
 // folder its relative paths are resolved against (base_dir).

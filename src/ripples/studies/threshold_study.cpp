@@ -38,7 +38,7 @@ std::string threshold_toml(const ThresholdFit& fit, real density_ratio, real rey
 
 int run_threshold(const std::string& case_file, const std::string& dir, const std::vector<double>& u_stars,
                   std::optional<double> duration, std::size_t jobs, std::optional<double> spin_up,
-                  double spin_up_duration, const std::string& executable) {
+                  double spin_up_duration, const std::string& executable, const StudyStep& step) {
   std::string origin, base_dir;
   const std::string text = read_case(case_file, origin, base_dir);
   std::vector<std::pair<std::string, std::string>> fixed = {{"wind.shields", "0"}, {"wind.u_star_over_threshold", "0"}};
@@ -50,6 +50,8 @@ int run_threshold(const std::string& case_file, const std::string& dir, const st
         throw ConfigError(fmt::format("threshold: --u-star lists {} twice: each value is one run (several beds at one "
                                       "wind: ripples sweep with bed.seed)",
                                       u_stars[a]));
+  using Kind = StudyStep::Kind;
+  if (step.kind == Kind::spin_up && !spin_up) throw ConfigError("threshold: --spin-up-only needs --spin-up");
   if (spin_up) {
     // One run at the spin-up wind; every run then starts from its final state, in transport, so
     // that u_* below the static threshold (where a bed at rest never moves) still measure q_s.
@@ -59,9 +61,18 @@ int run_threshold(const std::string& case_file, const std::string& dir, const st
     SweepPlan sp = make_sweep(text, origin, base_dir, spin, {{"wind.u_star", {fmt::format("{:.17g}", *spin_up)}}},
                               (std::filesystem::path(dir) / "spin-up").string());
     const std::string bed = (std::filesystem::path(sp.dir) / sp.runs[0].name / "final_bed.h5").string();
-    if (!std::filesystem::exists(bed)) {
+    // A point (an array task) starts from the spin-up's bed, which a job before the array makes.
+    if (step.kind == Kind::point && !std::filesystem::exists(bed))
+      throw std::runtime_error(fmt::format("threshold --point: the spin-up run has not finished ({} is missing): "
+                                           "run --spin-up-only first",
+                                           bed));
+    if ((step.kind == Kind::all || step.kind == Kind::spin_up) && !std::filesystem::exists(bed)) {
       const SweepOutcome o = run_sweep(sp, executable);
       if (o.failed > 0) throw std::runtime_error("threshold: the spin-up run failed: " + o.failures[0]);
+    }
+    if (step.kind == Kind::spin_up) {
+      fmt::print("threshold --spin-up-only: the spin-up run's final state is {}\n", bed);
+      return 0;
     }
     fixed.emplace_back("bed.source", "\"file\"");
     fixed.emplace_back("bed.file", fmt::format("\"{}\"", std::filesystem::absolute(bed).string()));
@@ -71,8 +82,9 @@ int run_threshold(const std::string& case_file, const std::string& dir, const st
   SweepPlan plan = make_sweep(text, origin, base_dir, fixed, {{"wind.u_star", values}}, dir);
   plan.jobs = jobs;
   const WindConfig& w = plan.runs.front().config.wind;
-  const SweepOutcome o = run_sweep(plan, executable);
-  const int code = report_sweep(o, dir);
+  const StepResult step_result = run_study_step(plan, step, "threshold", executable, spin_up.has_value());
+  if (!step_result.fit) return step_result.code;
+  const int code = step_result.code;
   std::vector<ThresholdPoint> pts;
   for (const SweepRow& row : read_sweep_results(plan)) {
     if (!row.finished) continue;

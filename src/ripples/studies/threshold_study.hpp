@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ripples/analysis/threshold_fit.hpp"
+#include "ripples/studies/sweep.hpp"
 
 namespace ripples {
 
@@ -16,8 +17,10 @@ namespace ripples {
 std::string threshold_toml(const ThresholdFit& fit, real density_ratio, real reynolds);
 
 // Returns the exit code (3 if a run failed). executable: the ripples binary the runs are started with.
+// step: all of it, or one step of it (a point, the gather, the spin-up run alone, the Slurm scripts);
+// a point needs the spin-up run finished.
 int run_threshold(const std::string& case_file, const std::string& dir, const std::vector<double>& u_stars,
                   std::optional<double> duration, std::size_t jobs, std::optional<double> spin_up,
-                  double spin_up_duration, const std::string& executable);
+                  double spin_up_duration, const std::string& executable, const StudyStep& step = {});
 
 }  // namespace ripples
