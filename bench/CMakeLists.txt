@@ -1,6 +1,6 @@
 # bed45k: the DEM step on a settled bed of 45,000 grains (see bench/README.md).
 add_executable(bench_bed45k bed45k.cpp)
-target_link_libraries(bench_bed45k PRIVATE ripples_run CLI11::CLI11)
+target_link_libraries(bench_bed45k PRIVATE ripples_run ripples_parallel CLI11::CLI11)
 
 # coupled_step: the coupled (wind) step against the DEM step in transport, and the fluid solve's
 # share of it (docs/performance.md, "The coupled step").

@@ -17,6 +17,8 @@
 #include "ripples/setup/params.hpp"
 #include "ripples/io/run_output.hpp"
 #include "ripples/setup/bed.hpp"
+#include "ripples/parallel/mpi_session.hpp"
+#include "ripples/parallel/slab_domain.hpp"
 #include "ripples/engine/simulation.hpp"
 
 using namespace ripples;
@@ -64,6 +66,10 @@ double max_rss_mib() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under mpirun: the slab decomposition over the ranks (each with the --threads given), the
+  // line printed by rank 0 with the ranks' communication time and bytes.
+  MpiSession mpi(argc, argv);
+  const int ranks = world_size(), rank = world_rank();
   CLI::App app{"bed45k: DEM step throughput on a settled bed"};
   std::uint64_t grains = 45000, steps = 5000;
   std::size_t tiles = 1;
@@ -122,7 +128,7 @@ int main(int argc, char** argv) {
     const SimParams params = make_sim_params(cfg, bed.grains);
     for (int nt : threads) {
       omp_set_num_threads(nt);
-      Simulation sim(bed.grains, params, bed.springs);
+      Simulation sim(bed.grains, params, bed.springs, make_domain());
       sim.run_steps(200);  // warm-up
       const std::uint64_t builds0 = sim.neighbors().build_count(), sorts0 = sim.sort_count();
       sim.time_phases(true);
@@ -131,11 +137,20 @@ int main(int argc, char** argv) {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const PhaseTimes& ph = sim.phase_times();
       const double ps = static_cast<double>(n) * static_cast<double>(steps) / wall;
-      fmt::print("{{\"code\": \"ripples\", \"threads\": {}, \"grains\": {}, \"lx\": {}, \"skin\": {}, \"sort_every\": {}, \"steps\": {}, "
+      // Several ranks: the slowest rank's wall time counts; communication per step from rank 0.
+      double comm_share = 0, bytes_per_step = 0;
+      if (auto* slabs = dynamic_cast<const SlabDomain*>(sim.domain())) {
+        const auto& t = slabs->traffic();
+        comm_share = (t.exchange_seconds + t.collective_seconds) / wall;
+        bytes_per_step = static_cast<double>(t.bytes) / static_cast<double>(steps + 200);
+      }
+      if (rank != 0) continue;
+      fmt::print("{{\"code\": \"ripples\", \"ranks\": {}, \"comm_share_rank0\": {:.4f}, \"bytes_per_step_rank0\": {:.0f}, "
+                 "\"threads\": {}, \"grains\": {}, \"lx\": {}, \"skin\": {}, \"sort_every\": {}, \"steps\": {}, "
                  "\"seconds\": {:.4f}, \"particle_steps_per_s\": {:.4e}, \"neighbor_builds\": {}, \"sorts\": {}, "
                  "\"share\": {{\"integrate\": {:.4f}, \"neighbor\": {:.4f}, \"contacts\": {:.4f}}}, "
                  "\"bytes_per_grain\": {:.1f}, \"max_rss_mib\": {:.1f}}}\n",
-                 nt, n, cfg.domain.lx, skin, sort, steps, wall, ps, sim.neighbors().build_count() - builds0,
+                 ranks, comm_share, bytes_per_step, nt, n, cfg.domain.lx, skin, sort, steps, wall, ps, sim.neighbors().build_count() - builds0,
                  sim.sort_count() - sorts0, ph.integrate / wall, ph.neighbor / wall, ph.contacts / wall,
                  static_cast<double>(sim.memory_bytes()) / static_cast<double>(n), max_rss_mib());
       std::fflush(stdout);

@@ -32,13 +32,16 @@ endforeach()
 # The MPI decomposition against the serial engine, on 1 to 4 ranks (--oversubscribe: more ranks
 # than cores). OpenMPI refuses to start as root unless told it may (containers, CI).
 if(RIPPLES_MPI)
-  add_executable(mpi_trajectories ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_trajectories.cpp)
-  target_link_libraries(mpi_trajectories PRIVATE ripples_parallel)
-  foreach(np 1 2 3 4)
-    add_test(NAME mpi.trajectories_np${np}
-             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np} $<TARGET_FILE:mpi_trajectories>)
-    set_tests_properties(mpi.trajectories_np${np} PROPERTIES TIMEOUT 300 LABELS mpi
-      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  foreach(prog trajectories restart)
+    add_executable(mpi_${prog} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_${prog}.cpp)
+    target_link_libraries(mpi_${prog} PRIVATE ripples_parallel)
+    foreach(np 1 2 3 4)
+      add_test(NAME mpi.${prog}_np${np}
+               COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np} $<TARGET_FILE:mpi_${prog}>
+                       ${CMAKE_CURRENT_BINARY_DIR})
+      set_tests_properties(mpi.${prog}_np${np} PROPERTIES TIMEOUT 300 LABELS mpi
+        ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+    endforeach()
   endforeach()
 endif()
 if(RIPPLES_MPI)

@@ -22,81 +22,18 @@
 
 #include <mpi.h>
 
+#include "mpi_case.hpp"
 #include "ripples/engine/simulation.hpp"
 #include "ripples/parallel/mpi_session.hpp"
 #include "ripples/parallel/slab_domain.hpp"
 
 using namespace ripples;
+using namespace ripples::mpi_test;
 
 namespace {
 
 constexpr double kRoundOffFactor = 10;  // see above: the ratio is of order one
 constexpr std::uint64_t kSteps = 4000;    // 2 sqrt(d/g): several hundred contacts per grain
-
-struct Case {
-  Grains grains;
-  SimParams params;
-  WindSettings wind;
-};
-
-Case make_case(bool reversed) {
-  Case c;
-  c.params.box.lx = 48;
-  c.params.box.height = 40;
-  c.params.dt = 5e-4;
-  c.params.skin = 0.2;
-  c.params.sort_every = 0;
-  Grains g;
-  for (int i = 0; i < 48; ++i) g.add(1, i + 0.5, 0.5, 0, 0, 0, true);  // the rough floor
-  std::uint64_t state = 12345;
-  auto uniform = [&] {  // a fixed LCG: the same case everywhere
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(state >> 11) * 0x1.0p-53;
-  };
-  for (int row = 0; row < 12; ++row)
-    for (int k = 0; k < 40; ++k) {
-      const double dia = 0.8 + 0.4 * uniform();
-      g.add(dia, (k + 0.5) * 1.2, 1.8 + 1.3 * row, 1.5 + 0.2 * (uniform() - 0.5), 0.2 * (uniform() - 0.5));
-    }
-  for (std::size_t i = 0; i < g.size(); ++i) g.id[i] = i;
-  if (reversed) {
-    std::vector<std::uint32_t> order(g.size());
-    for (std::size_t k = 0; k < g.size(); ++k) order[k] = static_cast<std::uint32_t>(g.size() - 1 - k);
-    Grains::Scratch scratch;
-    g.reorder(order, scratch);
-  }
-  c.grains = std::move(g);
-  c.wind.control.u_star = 5;
-  return c;
-}
-
-// Sorted by id: the grains of a serial run.
-Grains by_id(const Grains& g) {
-  std::vector<std::uint32_t> order(g.size());
-  for (std::size_t k = 0; k < g.size(); ++k) order[g.id[k]] = static_cast<std::uint32_t>(k);
-  Grains out = g;
-  Grains::Scratch scratch;
-  out.reorder(order, scratch);
-  return out;
-}
-
-double largest_difference(const Grains& a, const Grains& b, real lx) {
-  double d = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    d = std::max(d, std::fabs(static_cast<double>(min_image(a.x[i] - b.x[i], lx))));
-    d = std::max(d, std::fabs(static_cast<double>(a.z[i] - b.z[i])));
-    d = std::max(d, std::fabs(static_cast<double>(a.vx[i] - b.vx[i])));
-    d = std::max(d, std::fabs(static_cast<double>(a.vz[i] - b.vz[i])));
-    d = std::max(d, std::fabs(static_cast<double>(a.omega[i] - b.omega[i])));
-  }
-  return d;
-}
-
-Simulation start(const Case& c, std::shared_ptr<Domain> domain) {
-  Simulation sim(c.grains, c.params, {}, std::move(domain));
-  sim.enable_wind(c.wind, 0.6, 16);
-  return sim;
-}
 
 }  // namespace
 

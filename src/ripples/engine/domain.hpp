@@ -42,6 +42,19 @@ class Domain {
   virtual void sum(std::span<real> v) = 0;  // in place, the same bits on every rank
   // Every rank's owned grains, sorted by id (on every rank).
   virtual Grains gather(const Grains& g) const = 0;
+  // Every rank's values, concatenated in rank order, on rank 0 (empty on the others).
+  virtual std::vector<real> gather_to_root(std::span<const real> v) const = 0;
+  virtual std::vector<std::uint64_t> gather_to_root(std::span<const std::uint64_t> v) const = 0;
+
+  // A checkpoint (Simulation::save_state): the domain's own state on this rank (its part of the
+  // box, which of its grains are whose ghosts) as numbers, appended to counts and values, so
+  // that a run resumed on as many ranks goes on bit for bit; import_state reads them back from
+  // the front of the spans and returns how many of each it used.
+  virtual void export_state(std::vector<std::uint64_t>& counts, std::vector<real>& values) const = 0;
+  struct Used {
+    std::size_t counts = 0, values = 0;
+  };
+  virtual Used import_state(std::span<const std::uint64_t> counts, std::span<const real> values) = 0;
   virtual int rank() const = 0;
   virtual int ranks() const = 0;
 };

@@ -111,7 +111,10 @@ void grain_arrays(G& g, F&& f) {
 }  // namespace
 
 void Simulation::save_state(StateOut& s) const {
-  if (domain_) throw std::logic_error("Simulation::save_state: not available with a domain (several ranks)");
+  if (domain_) {
+    save_distributed(s);
+    return;
+  }
   s.put("time", time_);
   s.put("step", steps_);
   s.put("dt", p_.dt);
@@ -143,7 +146,13 @@ void Simulation::save_state(StateOut& s) const {
   }
 }
 
-Simulation::Simulation(const StateIn& s, const SimParams& params, const WindSettings* wind) : p_(params) {
+Simulation::Simulation(const StateIn& s, const SimParams& params, const WindSettings* wind,
+                       std::shared_ptr<Domain> domain)
+    : p_(params), domain_(std::move(domain)) {
+  if (domain_) {
+    restore_distributed(s, wind);
+    return;
+  }
   const real dt = s.get_real("dt");
   if (dt != p_.dt)
     s.fail(fmt::format("the checkpoint was written with dt = {:.17g}, the configuration gives dt = {:.17g}", dt,
@@ -206,22 +215,29 @@ void Simulation::restore_collisions(const StateIn& s) {
 
 void Simulation::import_springs(const ContactSprings& springs) {
   if (springs.empty()) return;
+  place_springs(nl_, g_.id, springs, history_, wall_history_);
+}
+
+// The springs of a list by id: each pair of the list found in springs gets its value, each grain
+// its wall spring (the others are left as they are).
+void Simulation::place_springs(const NeighborList& nl, std::span<const std::uint64_t> ids, const ContactSprings& springs,
+                               std::vector<real>& history, std::vector<real>& wall) {
   std::unordered_map<std::uint64_t, std::uint32_t> index;
-  index.reserve(g_.size());
-  for (std::size_t i = 0; i < g_.size(); ++i) index[g_.id[i]] = static_cast<std::uint32_t>(i);
-  const auto& start = nl_.start();
-  const auto& partner = nl_.partner();
+  index.reserve(ids.size());
+  for (std::size_t i = 0; i < ids.size(); ++i) index[ids[i]] = static_cast<std::uint32_t>(i);
+  const auto& start = nl.start();
+  const auto& partner = nl.partner();
   for (std::size_t k = 0; k < springs.spring.size(); ++k) {
     const auto a = index.find(springs.id_a[k]), b = index.find(springs.id_b[k]);
     if (a == index.end() || b == index.end()) continue;
     const std::uint32_t i = std::min(a->second, b->second), j = std::max(a->second, b->second);
     const auto first = partner.begin() + start[i], last = partner.begin() + start[i + 1];
     const auto it = std::lower_bound(first, last, j);  // partners are sorted
-    if (it != last && *it == j) history_[static_cast<std::size_t>(it - partner.begin())] = springs.spring[k];
+    if (it != last && *it == j) history[static_cast<std::size_t>(it - partner.begin())] = springs.spring[k];
   }
   for (std::size_t k = 0; k < springs.wall_spring.size(); ++k) {
     const auto a = index.find(springs.wall_id[k]);
-    if (a != index.end()) wall_history_[a->second] = springs.wall_spring[k];
+    if (a != index.end()) wall[a->second] = springs.wall_spring[k];
   }
 }
 

@@ -66,20 +66,27 @@ class Simulation {
   // springs: the contact history to start from (a saved bed); pairs not in contact are ignored.
   // The forces of the initial state are evaluated without advancing the springs.
   // domain: several ranks (engine/domain.hpp); every rank is handed the same grains and keeps its
-  // own. Then energy() and kinetic_energy_per_free_grain() are collectives, grains() holds the
-  // rank's own grains and its ghosts, and the quiescent bed, checkpoints and re-sort listeners
-  // are not available (std::invalid_argument, std::logic_error).
+  // own. Then energy(), kinetic_energy_per_free_grain() and save_state() are collectives,
+  // grains() holds the rank's own grains and its ghosts, and the quiescent bed and re-sort
+  // listeners are not available (std::invalid_argument, std::logic_error).
   Simulation(Grains grains, const SimParams& params, const ContactSprings& springs = {},
              std::shared_ptr<Domain> domain = {});
   // Restores a simulation saved by save_state, bit for bit: stepping it on gives the same numbers
   // as stepping the saved one on would have (at the same thread count). params must be those of
   // the saved run (its dt is checked); wind: the run's wind settings, null for none (must match
   // whether the state has a wind). The collision log is restored by restore_collisions.
-  Simulation(const StateIn& state, const SimParams& params, const WindSettings* wind);
+  // domain: resumed on several ranks (every rank calls it with the same file). A checkpoint written
+  // on as many ranks resumes bit for bit; one written on another number of ranks, or by a serial
+  // run, resumes to round-off (the grains re-partitioned from the positions of the last rebuild).
+  Simulation(const StateIn& state, const SimParams& params, const WindSettings* wind,
+             std::shared_ptr<Domain> domain = {});
   // Grains (every array, the loads of the last step too: the next half-kick uses them), the
   // neighbour list's reference positions (the list is rebuilt from them: the same list, and the
   // same rebuild schedule), the contact history aligned with it, the wall springs, time, step,
   // the last step's contact stats, the collision log and the wind.
+  // With a domain, a collective: every rank calls it, rank 0 with the file's StateOut and the
+  // others with StateOut::discard(); the file is the serial one (every grain, by id; a serial run
+  // resumes it) plus each rank's own part (group "domain").
   void save_state(StateOut& state) const;
   // The collision log of a saved state (a recorder that clears the log when it is constructed is
   // constructed first).
@@ -154,6 +161,10 @@ class Simulation {
   void reorder_grains();  // the sort itself: grains, history, wall springs, listeners
   real kinetic_energy_of(std::size_t i) const;  // free grain i, translation and rotation
   void import_springs(const ContactSprings& springs);
+  static void place_springs(const NeighborList& nl, std::span<const std::uint64_t> ids, const ContactSprings& springs,
+                            std::vector<real>& history, std::vector<real>& wall);
+  void save_distributed(StateOut& s) const;  // engine/simulation_distributed.cpp
+  void restore_distributed(const StateIn& s, const WindSettings* wind);
   void quiescent_step();  // marks grains to hold and to wake (QuiescentBed::after_forces)
   void rebuild_in_step(ContactStats& floor);  // the rebuild of a step; holds and wakes the marked grains
 

@@ -94,7 +94,51 @@ void Wind::save_state(StateOut& s) const {
   s.put("shots", shots_);
   s.put("z", std::span<const real>(z_));
   s.put("bed_z", std::span<const real>(bed_z_));
-  node_arrays(*this, [&](const char* name, const std::vector<real>& v) { s.put(name, std::span<const real>(v)); });
+  // Several ranks: the sums since the last solve are each rank's own part; the state holds their
+  // total (and each rank's part goes into its own group: save_rank_part).
+  node_arrays(*this, [&](const char* name, const std::vector<real>& v) {
+    if (!rank_sum_ || !is_rank_part(v)) {
+      s.put(name, std::span<const real>(v));
+      return;
+    }
+    std::vector<real> total = v;
+    rank_sum_(total);
+    s.put(name, std::span<const real>(total));
+  });
+}
+
+// The sums since the last solve, by name: each rank's part of the total with several ranks.
+template <class Self, class F>
+void Wind::rank_part_arrays(Self& w, F&& f) {
+  f("slope_sum", w.slope_sum_);
+  f("intercept_sum", w.intercept_sum_);
+  f("volume_sum", w.volume_sum_);
+  f("applied_sum", w.applied_sum_);
+}
+
+bool Wind::is_rank_part(const std::vector<real>& v) const {
+  bool part = false;
+  rank_part_arrays(*this, [&](const char*, const std::vector<real>& p) { part |= &p == &v; });
+  return part;
+}
+
+void Wind::append_rank_part(std::vector<real>& out) const {
+  rank_part_arrays(*this, [&](const char*, const std::vector<real>& v) { out.insert(out.end(), v.begin(), v.end()); });
+}
+
+std::size_t Wind::read_rank_part(std::span<const real> in) {
+  std::size_t k = 0;
+  rank_part_arrays(*this, [&](const char* name, std::vector<real>& v) {
+    if (in.size() < k + v.size())
+      throw std::runtime_error(fmt::format("the wind's {} of this rank in the checkpoint is truncated", name));
+    std::copy(in.begin() + static_cast<std::ptrdiff_t>(k), in.begin() + static_cast<std::ptrdiff_t>(k + v.size()), v.begin());
+    k += v.size();
+  });
+  return k;
+}
+
+void Wind::clear_rank_part() {
+  rank_part_arrays(*this, [](const char*, std::vector<real>& v) { std::fill(v.begin(), v.end(), real(0)); });
 }
 
 Wind::Wind(const WindSettings& cfg, real lx, real dt, real gravity, const StateIn& s, RankSum rank_sum)

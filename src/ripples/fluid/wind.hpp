@@ -72,6 +72,13 @@ class Wind {
   // Everything that evolves: the fluid profiles, the running averages and the sums since the last
   // solve, Z(x), the counters and u_* (docs/restart.md).
   void save_state(StateOut& state) const;
+  // Several ranks: the grain-borne sums since the last solve are each rank's part of the total
+  // that save_state writes (a collective then). A run resumed on as many ranks restores each
+  // rank's part (append_rank_part when saving, read_rank_part: the numbers it used); on another
+  // number of ranks rank 0 keeps the total and the others clear theirs (clear_rank_part).
+  void append_rank_part(std::vector<real>& out) const;
+  std::size_t read_rank_part(std::span<const real> in);
+  void clear_rank_part();
   // Forgets the samples taken so far (the forces evaluated when the wind is switched on).
   void discard_samples();
 
@@ -128,6 +135,9 @@ class Wind {
   // Derived from u_ and dtau_f_ after each solve (and on restore): per cell k, the mean of u at its
   // two nodes and d tau_f / dz, interleaved (2k, 2k + 1) for column_force.
   void update_cell_fluid();
+  template <class Self, class F>
+  static void rank_part_arrays(Self& w, F&& f);  // the sums since the last solve, by name
+  bool is_rank_part(const std::vector<real>& v) const;
   std::vector<real> cell_fluid_;
   template <class Self, class F>
   static void node_arrays(Self& w, F&& f);  // the per-node state arrays, by name

@@ -52,26 +52,33 @@ void fsync_path(const std::string& path) {
 std::string StateOut::child(std::string_view key) const { return join(path_, key); }
 
 void StateOut::put(std::string_view key, real value) {
+  if (!file_) return;
   const h5::Id g = open_at(*file_, path_);
   h5::write_attr(*file_, g, std::string(key).c_str(), static_cast<double>(value));
 }
 
 void StateOut::put(std::string_view key, std::uint64_t value) {
+  if (!file_) return;
   const h5::Id g = open_at(*file_, path_);
   h5::write_attr(*file_, g, std::string(key).c_str(), value);
 }
 
-void StateOut::put(std::string_view key, const std::string& text) { h5::write_string(*file_, child(key), text); }
+void StateOut::put(std::string_view key, const std::string& text) {
+  if (file_) h5::write_string(*file_, child(key), text);
+}
 
 void StateOut::put(std::string_view key, std::span<const real> values) {
+  if (!file_) return;
   h5::write_vector<real>(*file_, child(key), values);
 }
 
 void StateOut::put(std::string_view key, std::span<const std::uint64_t> values) {
+  if (!file_) return;
   h5::write_vector<std::uint64_t>(*file_, child(key), values);
 }
 
 void StateOut::put(std::string_view key, std::span<const std::uint8_t> values) {
+  if (!file_) return;
   h5::write_vector<std::uint8_t>(*file_, child(key), values);
 }
 
@@ -89,7 +96,7 @@ void StateOut::put(std::string_view key, const std::vector<std::vector<real>>& l
 
 StateOut StateOut::group(std::string_view name) const {
   const std::string p = child(name);
-  h5::create_group(*file_, p);
+  if (file_) h5::create_group(*file_, p);
   return StateOut(file_, p);
 }
 

@@ -46,6 +46,10 @@ class StateOut {
   void put(std::string_view key, const std::vector<std::vector<real>>& lists);
   StateOut group(std::string_view name) const;  // created here
   const std::string& path() const { return path_; }
+  // A StateOut that writes nothing (its groups neither): for the ranks other than the one that
+  // writes a checkpoint, which take part in its collectives but hold no file.
+  static StateOut discard() { return StateOut(nullptr, "/"); }
+  bool discards() const { return file_ == nullptr; }
 
  private:
   friend class CheckpointWriter;

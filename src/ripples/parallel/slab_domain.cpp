@@ -299,5 +299,65 @@ Grains SlabDomain::gather(const Grains& g) const {
   return out;
 }
 
+namespace {
+template <class T>
+std::vector<T> gather_root(std::span<const T> v, MPI_Datatype type, MPI_Comm comm, int rank, int size) {
+  const int count = static_cast<int>(v.size());
+  std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size), 0);
+  MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
+  std::vector<T> all;
+  if (rank == 0) {
+    for (int r = 1; r < size; ++r)
+      offsets[static_cast<std::size_t>(r)] = offsets[static_cast<std::size_t>(r) - 1] + counts[static_cast<std::size_t>(r) - 1];
+    all.resize(static_cast<std::size_t>(offsets.back() + counts.back()));
+  }
+  MPI_Gatherv(v.data(), count, type, all.data(), counts.data(), offsets.data(), type, 0, comm);
+  return all;
+}
+}  // namespace
+
+std::vector<real> SlabDomain::gather_to_root(std::span<const real> v) const {
+  return gather_root(v, mpi_real(), comm_, rank_, size_);
+}
+
+std::vector<std::uint64_t> SlabDomain::gather_to_root(std::span<const std::uint64_t> v) const {
+  return gather_root(v, MPI_UINT64_T, comm_, rank_, size_);
+}
+
+// counts: ranks, the two send lists (length, then indices), the ghosts from each side;
+// values: the slab faces.
+void SlabDomain::export_state(std::vector<std::uint64_t>& counts, std::vector<real>& values) const {
+  counts.push_back(static_cast<std::uint64_t>(size_));
+  for (const auto* list : {&send_left_, &send_right_}) {
+    counts.push_back(list->size());
+    counts.insert(counts.end(), list->begin(), list->end());
+  }
+  counts.push_back(ghosts_from_left_);
+  counts.push_back(ghosts_from_right_);
+  values.insert(values.end(), bounds_.begin(), bounds_.end());
+}
+
+Domain::Used SlabDomain::import_state(std::span<const std::uint64_t> counts, std::span<const real> values) {
+  std::size_t k = 0;
+  auto next = [&]() -> std::uint64_t {
+    if (k >= counts.size()) throw std::runtime_error("the domain's state in the checkpoint is truncated");
+    return counts[k++];
+  };
+  if (next() != static_cast<std::uint64_t>(size_))
+    throw std::runtime_error("the domain's state in the checkpoint was written on another number of ranks");
+  for (auto* list : {&send_left_, &send_right_}) {
+    const std::uint64_t n = next();
+    list->clear();
+    for (std::uint64_t q = 0; q < n; ++q) list->push_back(static_cast<std::uint32_t>(next()));
+  }
+  ghosts_from_left_ = static_cast<std::size_t>(next());
+  ghosts_from_right_ = static_cast<std::size_t>(next());
+  const std::size_t nb = static_cast<std::size_t>(size_) + 1;
+  if (values.size() < nb) throw std::runtime_error("the domain's slab faces in the checkpoint are truncated");
+  bounds_.assign(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(nb));
+  distributed_ = true;
+  return {k, nb};
+}
+
 }  // namespace ripples
 #endif  // RIPPLES_WITH_MPI

@@ -38,6 +38,10 @@ class SlabDomain final : public Domain {
   real max(real local) override;
   void sum(std::span<real> v) override;
   Grains gather(const Grains& g) const override;
+  std::vector<real> gather_to_root(std::span<const real> v) const override;
+  std::vector<std::uint64_t> gather_to_root(std::span<const std::uint64_t> v) const override;
+  void export_state(std::vector<std::uint64_t>& counts, std::vector<real>& values) const override;
+  Used import_state(std::span<const std::uint64_t> counts, std::span<const real> values) override;
   int rank() const override { return rank_; }
   int ranks() const override { return size_; }
 
