@@ -23,6 +23,7 @@
 #include "ripples/analysis/bed_profile.hpp"
 #include "ripples/analysis/transport.hpp"
 #include "ripples/io/checkpoint.hpp"
+#include "ripples/io/h5.hpp"
 #include "ripples/io/run_output.hpp"
 #include "ripples/setup/bed.hpp"
 #include "ripples/run/faults.hpp"
@@ -611,20 +612,32 @@ std::unique_ptr<RunSession> RunSession::start(const Config& cfg, const RunHooks&
   return std::unique_ptr<RunSession>(new RunSession(std::move(impl)));
 }
 
-std::unique_ptr<RunSession> RunSession::resume(const std::string& dir, std::optional<real> duration,
-                                               const RunHooks& hooks) {
+namespace {
+// What a resume reads and checks before it builds anything: DIR/config.toml (with the new
+// duration), the checkpoint (sealed, of a known format) and its configuration, which must be the
+// same but for time.duration, not after the checkpoint. Shared by RunSession::resume and
+// check_resume, so that a study resumes exactly the points `ripples resume` would.
+struct ResumeInputs {
+  Config cfg;
+  std::unique_ptr<CheckpointReader> reader;
+  real time = 0;
+  std::uint64_t step = 0;
+};
+
+ResumeInputs read_resume(const std::string& dir, std::optional<real> duration) {
   const fs::path folder(dir);
   const std::string ckpt_path = (folder / kCheckpointName).string();
   std::error_code ec;
   if (!fs::exists(ckpt_path, ec))
     throw IoError(fmt::format("'{}': no checkpoint: the run in {} was stopped before its first checkpoint, or "
                               "{} is not a run folder; start it again with `ripples run`", ckpt_path, dir, dir));
-  Config cfg = load_config_file((folder / "config.toml").string());
-  const CheckpointReader reader(ckpt_path);
-  const StateIn root = reader.root();
+  ResumeInputs in;
+  in.cfg = load_config_file((folder / "config.toml").string());
+  Config& cfg = in.cfg;
+  in.reader = std::make_unique<CheckpointReader>(ckpt_path);
+  const StateIn root = in.reader->root();
   const std::string saved_toml = root.get_string("config");
-  const real t_ckpt = root.get_real("time");
-  const std::uint64_t threads = root.get_uint("threads");
+  const real t_ckpt = in.time = root.get_real("time");
   Config saved = parse_config(saved_toml, ckpt_path + ": /config", folder.string());
   // Keys added after the run started are absent from its configuration: it goes on as it began
   // (their defaults are those of the older behaviour, except these).
@@ -636,7 +649,7 @@ std::unique_ptr<RunSession> RunSession::resume(const std::string& dir, std::opti
   validate(cfg);
   // The last step of a run lands within dt / 2 of time.duration, before or after it (dt from the
   // checkpoint's own count): a finished run resumed with its own duration runs no step.
-  const std::uint64_t step_ckpt = root.get_uint("step");
+  const std::uint64_t step_ckpt = in.step = root.get_uint("step");
   const real half_dt = step_ckpt > 0 ? real(0.5) * t_ckpt / static_cast<real>(step_ckpt) : real(0);
   if (cfg.time.duration + half_dt + 1e-9 < t_ckpt)
     throw ConfigError(fmt::format("time.duration = {} is before the checkpoint at t = {:.6g}: the run is already past "
@@ -650,6 +663,44 @@ std::unique_ptr<RunSession> RunSession::resume(const std::string& dir, std::opti
                                     "({}): a resumed run continues the same run; only time.duration may change "
                                     "(ripples resume --duration)", dir, first_difference(ta, tb)));
   }
+  return in;
+}
+}  // namespace
+
+ResumeCheck check_resume(const Config& cfg) {
+  const std::string& dir = cfg.output.dir;
+  ResumeCheck c;
+  std::error_code ec;
+  c.found = fs::exists(fs::path(dir) / kCheckpointName, ec);
+  if (!c.found) return c;
+  try {
+    const ResumeInputs in = read_resume(dir, std::nullopt);
+    // output.dir names the folder, the same however it is spelt; anything else is another case.
+    Config a = in.cfg, b = cfg;
+    a.output.dir = b.output.dir = "";
+    const std::string ta = to_toml(b), tb = to_toml(a);
+    if (ta != tb) {
+      c.why = fmt::format("it is of another case: {}", first_difference(ta, tb));
+      return c;
+    }
+    h5::File::open_read((fs::path(dir) / "run.h5").string()).close();  // a missing or non-HDF5 run.h5: start over
+    c.usable = true;
+    c.time = in.time;
+    c.step = in.step;
+  } catch (const std::exception& e) {
+    c.why = e.what();
+  }
+  return c;
+}
+
+std::unique_ptr<RunSession> RunSession::resume(const std::string& dir, std::optional<real> duration,
+                                               const RunHooks& hooks) {
+  const fs::path folder(dir);
+  const ResumeInputs in = read_resume(dir, duration);
+  const Config& cfg = in.cfg;
+  const CheckpointReader& reader = *in.reader;
+  const StateIn root = reader.root();
+  const std::uint64_t threads = root.get_uint("threads");
   if (reader.written_by() != fmt::format("{} ({})", version, git_hash))
     fmt::print(stderr, "[resume] warning: the checkpoint was written by ripples {}, this is ripples {} ({}): the "
                "continuation may differ from an uninterrupted run in the last bits\n", reader.written_by(), version,

@@ -53,6 +53,20 @@ RunResult run_case(const Config& cfg, const RunHooks& hooks = {});
 // time.duration) or duration is before the checkpoint, IoError for a missing or damaged file.
 RunResult resume_case(const std::string& dir, std::optional<real> duration, const RunHooks& hooks = {});
 
+// Whether `ripples resume DIR` (DIR = cfg.output.dir) would continue DIR's checkpoint as the run
+// of cfg, for a study that starts an interrupted point again (studies/sweep): the checks
+// resume_case makes before it builds anything (the checkpoint sealed and readable, DIR/config.toml
+// its configuration, time.duration not before it), cfg that same configuration, time.duration
+// included (output.dir aside: it names the folder however it is spelt), and DIR/run.h5 an HDF5 file.
+struct ResumeCheck {
+  bool found = false;   // DIR/checkpoint.h5 exists
+  bool usable = false;  // and it can be resumed: from `time` (step `step`)
+  real time = 0;
+  std::uint64_t step = 0;
+  std::string why;      // found but not usable: the reason
+};
+ResumeCheck check_resume(const Config& cfg);
+
 // A run stepped by its caller (the Python interface's Run): started (the bed built, its first
 // analysis and checkpoint written) or resumed, advanced step by step, finished. run_case and
 // resume_case are start or resume, advance to last_step() and finish: the same steps, the same files.
