@@ -89,8 +89,9 @@ std::string slurm_batch_script(const SlurmStudy& s, const SlurmOptions& o, const
   if (array)
     t += fmt::format(
         "# Task i of the array runs point i (0 to {}) of `ripples {}` in {}, as a run on one machine\n"
-        "# would run it (the same run folder); a finished point is skipped, so submitting the array\n"
-        "# again runs only the points not finished (docs/cluster.md).\n",
+        "# would run it (the same run folder); a finished point is skipped and an interrupted one\n"
+        "# continued from its checkpoint, so submitting the array again runs only the points not\n"
+        "# finished (docs/cluster.md).\n",
         s.points - 1, s.name, s.dir);
   else if (gather)
     t += fmt::format("# After every point: the summary and fit of `ripples {}` in {}, as a run on one machine\n"
@@ -113,7 +114,8 @@ std::string slurm_submit_script(const SlurmStudy& s) {
       "#!/usr/bin/env bash\n"
       "# Submits `ripples {}` in {} to Slurm (docs/cluster.md): {}the job array of its {} points,\n"
       "# then the gather step, each once the one before has succeeded (--dependency=afterok). Run it\n"
-      "# again to resume: the finished points are skipped. Options given to it go to every sbatch.\n"
+      "# again to resume: the finished points are skipped, interrupted ones continued from their\n"
+      "# checkpoints. Options given to it go to every sbatch.\n"
       "set -euo pipefail\n"
       "here=$(cd \"$(dirname \"$0\")\" && pwd)\n"
       "# sbatch --parsable prints the job id (\"id;cluster\" on a multi-cluster set-up).\n"
@@ -155,7 +157,7 @@ int write_slurm_scripts(const SlurmStudy& s, const SlurmOptions& o) {
   write("submit.sh", slurm_submit_script(s));
   fmt::print("{} --slurm: nothing run; wrote {}/: array.sbatch (a job array of {} points, 0 to {}), gather.sbatch "
              "(the summary and fit after them){}, submit.sh\nsubmit with: bash {}/submit.sh  (again to resume: "
-             "finished points are skipped)\n",
+             "finished points are skipped, interrupted ones continued)\n",
              s.name, d.string(), s.points, s.points - 1, s.spin_up ? ", spin-up.sbatch (the spin-up run, first)" : "",
              d.string());
   if (s.points > 1000)

@@ -22,6 +22,7 @@
 
 #include "ripples/io/h5.hpp"
 #include "ripples/io/run_output.hpp"
+#include "ripples/run/run.hpp"
 
 extern char** environ;
 
@@ -211,12 +212,34 @@ bool finished(const SweepPlan& plan, const SweepRun& r) {
   return fs::exists(fs::path(plan.dir) / r.name / "summary.toml");
 }
 
-pid_t spawn_run(const std::string& exe, const std::string& dir, int threads) {
+// A point to run and how it starts: from its checkpoint when `ripples resume` would continue it
+// as this point's run (check_resume), else afresh.
+struct PointStart {
+  const SweepRun* run = nullptr;
+  ResumeCheck from;
+};
+
+PointStart point_start(const SweepRun& r) { return {&r, check_resume(r.config)}; }
+
+// The start of the point's log.txt, which its process appends to: a resumed point keeps the log of
+// its earlier part; a point started over says first why its checkpoint was not resumed.
+void begin_log(const std::string& dir, const ResumeCheck& from) {
+  const fs::path log = fs::path(dir) / "log.txt";
+  std::ofstream f(log, from.usable ? std::ios::app : std::ios::trunc);
+  if (from.usable)
+    f << fmt::format("[sweep] resumed from t = {:.6g} (step {}): {}/checkpoint.h5\n", from.time, from.step, dir);
+  else if (from.found)
+    f << fmt::format("[sweep] {}/checkpoint.h5 cannot be resumed ({}): the run starts over\n", dir, from.why);
+  if (!f) throw IoError(fmt::format("sweep: cannot write {}", log.string()));
+}
+
+// `<exe> run DIR/case.toml -o DIR`, or `<exe> resume DIR`, its output appended to DIR/log.txt.
+pid_t spawn_run(const std::string& exe, const std::string& dir, int threads, bool resume) {
   const std::string case_file = (fs::path(dir) / "case.toml").string();
   const std::string log = (fs::path(dir) / "log.txt").string();
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   std::vector<std::string> env_store;
   for (char** e = environ; *e; ++e)
@@ -225,10 +248,13 @@ pid_t spawn_run(const std::string& exe, const std::string& dir, int threads) {
   std::vector<char*> envp;
   for (auto& s : env_store) envp.push_back(s.data());
   envp.push_back(nullptr);
-  std::string a0 = exe, a1 = "run", a2 = case_file, a3 = "-o", a4 = dir;
-  char* argv[] = {a0.data(), a1.data(), a2.data(), a3.data(), a4.data(), nullptr};
+  std::vector<std::string> args = resume ? std::vector<std::string>{exe, "resume", dir}
+                                         : std::vector<std::string>{exe, "run", case_file, "-o", dir};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv, envp.data());
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw IoError(fmt::format("sweep: cannot start {}: {}", exe, std::strerror(rc)));
   return pid;
@@ -257,15 +283,24 @@ void write_case(const SweepPlan& plan, const SweepRun& r) {
 }
 
 // Runs `todo` (their case files written), `jobs` at once with `threads` each, counted into out.
-void run_runs(const SweepPlan& plan, const std::vector<const SweepRun*>& todo, std::size_t jobs, int threads,
+void run_runs(const SweepPlan& plan, const std::vector<PointStart>& todo, std::size_t jobs, int threads,
               const std::string& executable, SweepOutcome& out) {
   std::map<pid_t, const SweepRun*> running;
   std::size_t next = 0, done = 0;
   while (next < todo.size() || !running.empty()) {
     while (next < todo.size() && running.size() < jobs) {
-      const SweepRun* r = todo[next++];
-      running[spawn_run(executable, (fs::path(plan.dir) / r->name).string(), threads)] = r;
-      fmt::print(stderr, "[sweep] started {}\n", r->name);
+      const auto& [r, from] = todo[next++];
+      const std::string dir = (fs::path(plan.dir) / r->name).string();
+      begin_log(dir, from);
+      running[spawn_run(executable, dir, threads, from.usable)] = r;
+      if (from.usable) {
+        out.resumed_from[r->name] = from.time;
+        fmt::print(stderr, "[sweep] resumed {} from t = {:.6g} (step {})\n", r->name, from.time, from.step);
+      } else if (from.found) {
+        fmt::print(stderr, "[sweep] started {} over: its checkpoint cannot be resumed (see {}/log.txt)\n", r->name, dir);
+      } else {
+        fmt::print(stderr, "[sweep] started {}\n", r->name);
+      }
     }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
@@ -302,17 +337,21 @@ SweepOutcome run_sweep(const SweepPlan& plan, const std::string& executable) {
   const std::size_t cores = usable_cores();
   const std::size_t jobs = plan.jobs > 0 ? plan.jobs : cores;
   const int threads = static_cast<int>(std::max<std::size_t>(1, cores / jobs));
-  std::vector<const SweepRun*> todo;
+  std::vector<PointStart> todo;
+  std::size_t resumable = 0;
   for (const SweepRun& r : plan.runs) {
     if (finished(plan, r)) {
       ++out.skipped;
       continue;
     }
     write_case(plan, r);
-    todo.push_back(&r);
+    todo.push_back(point_start(r));
+    resumable += todo.back().from.usable ? 1 : 0;
   }
-  fmt::print(stderr, "[sweep] {} runs: {} finished already, {} to run, {} at once ({} thread{} each)\n",
-             plan.runs.size(), out.skipped, todo.size(), jobs, threads, threads > 1 ? "s" : "");
+  fmt::print(stderr, "[sweep] {} runs: {} finished already, {} to run{}, {} at once ({} thread{} each)\n",
+             plan.runs.size(), out.skipped, todo.size(),
+             resumable > 0 ? fmt::format(" ({} from {} checkpoint)", resumable, resumable > 1 ? "their" : "its") : "",
+             jobs, threads, threads > 1 ? "s" : "");
   run_runs(plan, todo, jobs, threads, executable, out);
   write_sweep_summary(plan, read_sweep_results(plan));
   return out;
@@ -331,7 +370,7 @@ SweepOutcome run_sweep_point(const SweepPlan& plan, std::size_t index, const std
   write_case(plan, r);
   fmt::print(stderr, "[sweep] point {} of {} to run ({} thread{})\n", index, plan.runs.size(), threads,
              threads > 1 ? "s" : "");
-  run_runs(plan, {&r}, 1, threads, executable, out);
+  run_runs(plan, {point_start(r)}, 1, threads, executable, out);
   return out;
 }
 
@@ -344,7 +383,10 @@ StepResult run_study_step(const SweepPlan& plan, const StudyStep& step, const st
       const SweepOutcome o = run_sweep_point(plan, step.point, executable);
       const std::string run = (fs::path(plan.dir) / plan.runs[step.point].name).string();
       if (o.skipped > 0) fmt::print("{} --point {}: {} is finished already; nothing run\n", name, step.point, run);
-      if (o.ran > 0) fmt::print("{} --point {}: finished {}\n", name, step.point, run);
+      const auto from = o.resumed_from.find(plan.runs[step.point].name);
+      if (o.ran > 0)
+        fmt::print("{} --point {}: finished {}{}\n", name, step.point, run,
+                   from == o.resumed_from.end() ? "" : fmt::format(" (resumed from t = {:.6g})", from->second));
       for (const auto& f : o.failures) fmt::print(stderr, "ripples: run failed: {}\n", f);
       return {o.failed > 0 ? 3 : 0, false};
     }

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstddef>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,11 +51,16 @@ SweepPlan make_sweep(const std::string& base_case_text, const std::string& origi
 struct SweepOutcome {
   std::size_t ran = 0, skipped = 0, failed = 0;
   std::vector<std::string> failures;  // "name: exit code n, see name/log.txt"
+  std::map<std::string, real> resumed_from;  // the runs continued from a checkpoint: its time
 };
 
 // Runs the runs not finished yet (a finished run has DIR/<name>/summary.toml), `jobs` at once,
 // each as `<executable> run <name>/case.toml -o <name>` with its output in <name>/log.txt and
 // OMP_NUM_THREADS = max(1, cores / jobs). Then writes DIR/summary.csv and DIR/summary.h5.
+// An interrupted run whose folder holds a checkpoint that `ripples resume` would continue as this
+// run (check_resume: the same configuration) is run as `<executable> resume <name>` instead, its
+// log appended to: the result is the uninterrupted run's bit for bit. A checkpoint that cannot be
+// resumed (damaged, of another case) is named in the log and the run starts over.
 SweepOutcome run_sweep(const SweepPlan& plan, const std::string& executable);
 // Run `index` of the plan alone, as run_sweep runs it (an array task of --slurm): skipped when
 // finished, else run in the foreground with OMP_NUM_THREADS as this process has it (else its
