@@ -2,6 +2,11 @@
 add_executable(bench_bed45k bed45k.cpp)
 target_link_libraries(bench_bed45k PRIVATE ripples_run ripples_parallel CLI11::CLI11)
 
+# mpi_transport: the coupled step in transport on 1 or N ranks (bench/run_mpi.sh, docs/performance.md).
+add_executable(bench_mpi_transport mpi_transport.cpp)
+target_link_libraries(bench_mpi_transport PRIVATE ripples_run ripples_parallel CLI11::CLI11)
+target_compile_options(bench_mpi_transport PRIVATE -Wall -Wextra)
+
 # coupled_step: the coupled (wind) step against the DEM step in transport, and the fluid solve's
 # share of it (docs/performance.md, "The coupled step").
 add_executable(bench_coupled_step coupled_step.cpp)
