@@ -8,8 +8,6 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <fmt/format.h>
-#include <fmt/ranges.h>
-#include <cstdlib>
 
 #include "ripples/analysis/transport.hpp"
 #include "ripples/config/config.hpp"
@@ -67,9 +65,6 @@ int main(int argc, char** argv) {
     SlabDomain::Traffic after = slabs ? slabs->traffic() : SlabDomain::Traffic{};
     const double comm = (after.exchange_seconds - before.exchange_seconds) + (after.collective_seconds - before.collective_seconds);
     const double crossed = static_cast<double>((after.from_left + after.from_right) - (before.from_left + before.from_right));
-    if (std::getenv("MPI_TRANSPORT_DEBUG"))
-      fmt::print(stderr, "rank {}: in from left {}, from right {} (before {} {}), bounds {}\n", rank, after.from_left, after.from_right,
-                 before.from_left, before.from_right, slabs ? fmt::format("{}", fmt::join(slabs->bounds(), " ")) : "");
     if (rank == 0)
       fmt::print("{{\"code\": \"ripples\", \"case\": \"{}\", \"ranks\": {}, \"threads\": {}, \"grains\": {}, \"steps\": {}, "
                  "\"seconds\": {:.3f}, \"sim_time_per_s\": {:.4f}, \"particle_steps_per_s\": {:.4e}, "
