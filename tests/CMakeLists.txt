@@ -45,6 +45,21 @@ if(RIPPLES_MPI)
   endforeach()
 endif()
 if(RIPPLES_MPI)
+  add_executable(mpi_failures ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_failures.cpp)
+  target_link_libraries(mpi_failures PRIVATE ripples_parallel)
+  foreach(np 2 4)
+    add_test(NAME mpi.too_many_ranks_np${np}
+             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np} $<TARGET_FILE:mpi_failures> too_many_ranks)
+    set_tests_properties(mpi.too_many_ranks_np${np} PROPERTIES TIMEOUT 60 LABELS mpi
+      PASS_REGULAR_EXPRESSION "refused: the box is too short for ${np} ranks.*allows at most"
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+    # mpirun's exit code is the dead rank's; a hang fails on the timeout.
+    add_test(NAME mpi.rank_dies_np${np}
+             COMMAND bash -c "$0 --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np} $1 rank_dies; test $? = 3"
+                     ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:mpi_failures>)
+    set_tests_properties(mpi.rank_dies_np${np} PROPERTIES TIMEOUT 60 LABELS mpi
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  endforeach()
   # The commands refuse several ranks (their driver and outputs are serial) with a message.
   add_test(NAME mpi.commands_refuse_ranks
            COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ripples> run

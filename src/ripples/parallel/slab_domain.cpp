@@ -82,11 +82,12 @@ int SlabDomain::owner_of(real x) const {
 void SlabDomain::choose_bounds(const Grains& g) {
   const std::size_t n = g.size();
   const real min_width = 2 * halo_;
+  const long most = std::max<long>(1, static_cast<long>(std::floor(lx_ / min_width)));
   if (lx_ / size_ < min_width)
     throw std::invalid_argument(fmt::format(
         "the box is too short for {} ranks: each rank's slab must be at least twice the interaction range "
-        "({:.3g} d) wide, and domain.length = {:.6g} d allows at most {} ranks",
-        size_, halo_, lx_, std::max<long>(1, static_cast<long>(std::floor(lx_ / min_width)))));
+        "({:.3g} d) wide, and domain.length = {:.6g} d allows at most {}",
+        size_, halo_, lx_, most == 1 ? std::string("one rank") : fmt::format("{} ranks", most)));
   std::vector<real> xs(g.x.begin(), g.x.end());
   std::sort(xs.begin(), xs.end());
   bounds_.assign(static_cast<std::size_t>(size_) + 1, 0);
