@@ -86,7 +86,7 @@ void SlabDomain::choose_bounds(const Grains& g) {
   if (lx_ / size_ < min_width)
     throw std::invalid_argument(fmt::format(
         "the box is too short for {} ranks: each rank's slab must be at least twice the interaction range "
-        "({:.3g} d) wide, and domain.length = {:.6g} d allows at most {}",
+        "({:.3g} d) wide, and domain.lx = {:.6g} d allows at most {}",
         size_, halo_, lx_, most == 1 ? std::string("one rank") : fmt::format("{} ranks", most)));
   std::vector<real> xs(g.x.begin(), g.x.end());
   std::sort(xs.begin(), xs.end());
