@@ -32,7 +32,7 @@ endforeach()
 # The MPI decomposition against the serial engine, on 1 to 4 ranks (--oversubscribe: more ranks
 # than cores). OpenMPI refuses to start as root unless told it may (containers, CI).
 if(RIPPLES_MPI)
-  foreach(prog trajectories restart)
+  foreach(prog trajectories restart sticking)
     add_executable(mpi_${prog} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_${prog}.cpp)
     target_link_libraries(mpi_${prog} PRIVATE ripples_parallel)
     foreach(np 1 2 3 4)

@@ -18,6 +18,14 @@ struct Case {
   WindSettings wind;
 };
 
+// The grains in the reverse order (their ids kept): the yardstick's serial run.
+inline void reverse_order(Grains& g) {
+  std::vector<std::uint32_t> order(g.size());
+  for (std::size_t k = 0; k < g.size(); ++k) order[k] = static_cast<std::uint32_t>(g.size() - 1 - k);
+  Grains::Scratch scratch;
+  g.reorder(order, scratch);
+}
+
 inline Case make_case(bool reversed) {
   Case c;
   c.params.box.lx = 48;
@@ -38,12 +46,7 @@ inline Case make_case(bool reversed) {
       g.add(dia, (k + 0.5) * 1.2, 1.8 + 1.3 * row, 1.5 + 0.2 * (uniform() - 0.5), 0.2 * (uniform() - 0.5));
     }
   for (std::size_t i = 0; i < g.size(); ++i) g.id[i] = i;
-  if (reversed) {
-    std::vector<std::uint32_t> order(g.size());
-    for (std::size_t k = 0; k < g.size(); ++k) order[k] = static_cast<std::uint32_t>(g.size() - 1 - k);
-    Grains::Scratch scratch;
-    g.reorder(order, scratch);
-  }
+  if (reversed) reverse_order(g);
   c.grains = std::move(g);
   c.wind.control.u_star = 5;
   return c;

@@ -5,14 +5,16 @@
 // copies of the other ranks' grains within the interaction range of its part (Grains::ghosts).
 // The step integrates and drives the owned grains only; a pair of an owned grain and a ghost is
 // computed on both ranks, each keeping the load on its own grain, so no load is sent back. The
-// contact history of such a pair is kept on both ranks and advanced alike (the scalar tangential
-// spring of a 2D pair does not depend on which grain is first).
+// contact history of such a pair is kept on both ranks and advanced alike, to round-off (the
+// scalar tangential spring of a 2D pair does not depend on which grain is first); a grain that
+// moves to another rank takes its springs along (migrate).
 #pragma once
 
 #include <cstdint>
 #include <span>
 #include <vector>
 
+#include "ripples/core/contact_springs.hpp"
 #include "ripples/core/grains.hpp"
 
 namespace ripples {
@@ -29,7 +31,16 @@ class Domain {
   // calls, at each neighbour rebuild, send the owned grains that left this rank's part to their
   // new owners and append those that came in. The ghosts are dropped. new_index[i] is where
   // local grain i of before is now (NeighborList::kDropped: gone), for the contact history.
-  virtual void migrate(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index) = 0;
+  // leaving: the springs of the pairs of the grains that leave (by id, from leaves()); each goes
+  // with its grain, and arrived gets those that came with the grains that came in. The new
+  // owner may hold a pair of an arriving grain already, but not always with its history: it
+  // sees the pair only since both grains came within the halo of its part, while the contact
+  // may be older (a sticking contact creeping towards the face); the sender's spring is the
+  // pair's own and replaces it.
+  virtual void migrate(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index,
+                       const ContactSprings& leaving, ContactSprings& arrived) = 0;
+  // Whether an owned grain at x leaves this rank's part at the next migrate.
+  virtual bool leaves(real x) const = 0;
   // Appends the ghosts (the other ranks' grains within the halo of this rank's part, as they are
   // now) and points new_index at those of them that were here before.
   virtual void add_ghosts(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index) = 0;

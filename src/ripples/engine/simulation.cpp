@@ -51,7 +51,24 @@ void Simulation::rebuild_neighbors(bool sort) {
 // appended), the owned grains are re-sorted if due, the ghosts made anew, and the contact history
 // renamed to the new indices before the build carries it over.
 void Simulation::rebuild_distributed(bool sort) {
-  domain_->migrate(g_, wall_history_, new_index_);
+  // The springs of the pairs of the grains that leave go with them.
+  ContactSprings leaving, arrived;
+  if (!nl_.start().empty()) {
+    const std::size_t owned = g_.owned();
+    const auto& start = nl_.start();
+    const auto& partner = nl_.partner();
+    for (std::size_t i = 0; i < g_.size(); ++i) {
+      const bool i_leaves = i < owned && domain_->leaves(g_.x[i]);
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+        const std::uint32_t j = partner[k];
+        if (history_[k] == 0 || !(i_leaves || (j < owned && domain_->leaves(g_.x[j])))) continue;
+        leaving.id_a.push_back(g_.id[i]);
+        leaving.id_b.push_back(g_.id[j]);
+        leaving.spring.push_back(history_[k]);
+      }
+    }
+  }
+  domain_->migrate(g_, wall_history_, new_index_, leaving, arrived);
   if (sort || sort_due()) {
     const std::size_t n = g_.size();
     nl_.spatial_order(g_, order_);
@@ -68,6 +85,10 @@ void Simulation::rebuild_distributed(bool sort) {
   domain_->add_ghosts(g_, wall_history_, new_index_);
   if (!nl_.start().empty()) nl_.renumber(new_index_, history_, g_.size());
   nl_.build(g_, history_);
+  if (!arrived.empty()) {
+    std::vector<real> no_wall(g_.size(), 0);
+    place_springs(nl_, g_.id, arrived, history_, no_wall);
+  }
 }
 
 void Simulation::on_reorder(std::function<void(std::span<const std::uint32_t>)> f) {

@@ -282,7 +282,8 @@ void Simulation::restore_distributed(const StateIn& s, const WindSettings* wind)
     // skins ride along as a grain array (radius' slot is not touched by the domain): by id below
     std::vector<real> wall_built = wall_all;
     std::vector<std::uint32_t> new_index;
-    d.migrate(built, wall_built, new_index);
+    ContactSprings none, arrived;  // (the first migrate: every grain here, nothing arrives)
+    d.migrate(built, wall_built, new_index, none, arrived);
     d.add_ghosts(built, wall_built, new_index);
     std::vector<std::uint32_t> at(built.size());
     for (std::size_t k = 0; k < built.size(); ++k) at[k] = global_index(built.id[k]);

@@ -18,23 +18,27 @@ bool mpi_running() {
   MPI_Finalized(&finalized);
   return started && !finalized;
 }
-}  // namespace
-
-bool built_with_mpi() { return true; }
 
 // Started by mpirun or srun: their launchers set one of these (OpenMPI, PMI, PMIx). Without one
 // MPI is not started at all: a serial ripples has no MPI start-up, and the processes that
 // sweeps start are plain processes.
+constexpr const char* kLauncherVariables[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"};
 bool launched_by_mpirun() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
+  for (const char* v : kLauncherVariables)
     if (std::getenv(v)) return true;
   return false;
 }
+}  // namespace
+
+bool built_with_mpi() { return true; }
 
 MpiSession::MpiSession(int& argc, char**& argv) {
   if (mpi_running() || !launched_by_mpirun()) return;
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  // The processes a sweep starts are plain processes: without these they do not start MPI with
+  // this one's identity.
+  for (const char* v : kLauncherVariables) ::unsetenv(v);
 }
 
 MpiSession::~MpiSession() {

@@ -57,6 +57,10 @@ SlabDomain::SlabDomain(MPI_Comm comm) {
   MPI_Comm_dup(comm, &comm_);
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &size_);
+  if (size_ < 2) {  // (its own neighbour on both sides: every face grain its own ghost)
+    MPI_Comm_free(&comm_);
+    throw std::invalid_argument("a slab domain needs at least two ranks (one rank runs without a domain)");
+  }
   left_ = (rank_ + size_ - 1) % size_;
   right_ = (rank_ + 1) % size_;
 }
@@ -128,7 +132,22 @@ void SlabDomain::exchange(bool known_sizes) {
   traffic_.exchange_seconds += seconds_since(t0);
 }
 
-void SlabDomain::migrate(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index) {
+bool SlabDomain::rightwards(real x, std::uint64_t id) const {
+  const real lo = bounds_[static_cast<std::size_t>(rank_)], hi = bounds_[static_cast<std::size_t>(rank_) + 1];
+  const int o = owner_of(x);
+  // Out through the nearer face (on two ranks both neighbours are the same rank).
+  const bool right = std::fabs(min_image(x - hi, lx_)) < std::fabs(min_image(x - lo, lx_));
+  if (o != (right ? right_ : left_))
+    throw std::runtime_error(fmt::format(
+        "rank {}: grain {} at x = {:.6g} d moved past a neighbouring slab (to rank {}) between two neighbour "
+        "rebuilds; a grain moves at most half its skin between them",
+        rank_, id, x, o));
+  return right;
+}
+
+void SlabDomain::migrate(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index,
+                         const ContactSprings& leaving, ContactSprings& arrived) {
+  arrived = {};
   const std::size_t before = g.size(), owned = g.owned();
   new_index.assign(before, NeighborList::kDropped);
   keep_.clear();
@@ -140,21 +159,33 @@ void SlabDomain::migrate(Grains& g, std::vector<real>& wall, std::vector<std::ui
   } else {
     to_left_.clear();
     to_right_.clear();
-    const real lo = bounds_[static_cast<std::size_t>(rank_)], hi = bounds_[static_cast<std::size_t>(rank_) + 1];
+    std::unordered_map<std::uint64_t, bool> way;  // id -> rightwards, of the grains that leave
     for (std::size_t i = 0; i < owned; ++i) {
-      const int o = owner_of(g.x[i]);
-      if (o == rank_) {
+      if (owner_of(g.x[i]) == rank_) {
         keep_.push_back(static_cast<std::uint32_t>(i));
         continue;
       }
-      // Out through the nearer face (on two ranks both neighbours are the same rank).
-      const bool rightwards = std::fabs(min_image(g.x[i] - hi, lx_)) < std::fabs(min_image(g.x[i] - lo, lx_));
-      if (o != (rightwards ? right_ : left_))
-        throw std::runtime_error(fmt::format(
-            "rank {}: grain {} at x = {:.6g} d moved past a neighbouring slab (to rank {}) between two neighbour "
-            "rebuilds; a grain moves at most half its skin between them",
-            rank_, g.id[i], g.x[i], o));
-      pack(g, wall, i, rightwards ? to_right_ : to_left_);
+      const bool right = rightwards(g.x[i], g.id[i]);
+      way.emplace(g.id[i], right);
+      pack(g, wall, i, right ? to_right_ : to_left_);
+    }
+    // Their springs, after the grains (3 numbers a spring): to where each of the pair's grains
+    // that leaves goes (both ways when the two leave in opposite directions).
+    springs_left_.clear();
+    springs_right_.clear();
+    for (std::size_t k = 0; k < leaving.spring.size(); ++k) {
+      bool to[2] = {false, false};  // left, right
+      for (const std::uint64_t id : {leaving.id_a[k], leaving.id_b[k]}) {
+        const auto it = way.find(id);
+        if (it != way.end()) to[it->second ? 1 : 0] = true;
+      }
+      for (int side = 0; side < 2; ++side) {
+        if (!to[side]) continue;
+        std::vector<double>& out = side ? springs_right_ : springs_left_;
+        out.push_back(std::bit_cast<double>(leaving.id_a[k]));
+        out.push_back(std::bit_cast<double>(leaving.id_b[k]));
+        out.push_back(leaving.spring[k]);
+      }
     }
   }
   for (std::size_t i = 0, k = 0; i < before; ++i) {  // the grains not kept, by id
@@ -172,7 +203,25 @@ void SlabDomain::migrate(Grains& g, std::vector<real>& wall, std::vector<std::ui
     distributed_ = true;
     return;
   }
+  // One message a neighbour: the number of grains, the grains, then their springs.
+  for (auto [out, springs] : {std::pair{&to_left_, &springs_left_}, std::pair{&to_right_, &springs_right_}}) {
+    out->insert(out->begin(), static_cast<double>(out->size() / kFields));
+    out->insert(out->end(), springs->begin(), springs->end());
+  }
   exchange(false);
+  for (auto* in : {&from_left_, &from_right_}) {  // the springs split off, the count dropped
+    const auto grains = in->empty() ? std::size_t{0} : static_cast<std::size_t>((*in)[0]);
+    const std::size_t end = 1 + grains * kFields;
+    if (in->empty() || in->size() < end || (in->size() - end) % 3 != 0)
+      throw std::runtime_error(fmt::format("rank {}: a malformed migration message ({} numbers)", rank_, in->size()));
+    for (std::size_t q = end; q < in->size(); q += 3) {
+      arrived.id_a.push_back(std::bit_cast<std::uint64_t>((*in)[q]));
+      arrived.id_b.push_back(std::bit_cast<std::uint64_t>((*in)[q + 1]));
+      arrived.spring.push_back(static_cast<real>((*in)[q + 2]));
+    }
+    in->resize(end);
+    in->erase(in->begin());
+  }
   traffic_.from_left += from_left_.size() / kFields;
   traffic_.from_right += from_right_.size() / kFields;
   for (const auto* in : {&from_left_, &from_right_}) {

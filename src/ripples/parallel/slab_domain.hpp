@@ -5,8 +5,9 @@
 // halo wide). Its ghosts are the grains of its two neighbours (r - 1 and r + 1, periodic) within
 // the halo of its faces, made anew at every neighbour rebuild (when a grain anywhere moved more
 // than its skin/2) and updated every step in between; grains that left a slab move to the
-// neighbour at the same rebuild, with their floor springs; the contact history of their pairs is
-// on the new rank already (it was computed there, for a ghost, since the last rebuild). Positions
+// neighbour at the same rebuild, with their floor springs and the springs of their pairs (the new
+// rank may have seen a pair only since both its grains came near the face, later than the
+// contact began). Positions
 // stay wrapped into [0, lx), so a pair across the periodic seam is one like any other.
 //
 // Messages go to the two neighbours only: four per exchange, of 14 numbers per grain at a rebuild
@@ -31,7 +32,9 @@ class SlabDomain final : public Domain {
   SlabDomain& operator=(const SlabDomain&) = delete;
 
   void configure(real lx, real halo) override;
-  void migrate(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index) override;
+  void migrate(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index, const ContactSprings& leaving,
+               ContactSprings& arrived) override;
+  bool leaves(real x) const override { return distributed_ && owner_of(x) != rank_; }
   void add_ghosts(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index) override;
   void update_ghosts(Grains& g) override;
   bool any(bool local) override;
@@ -63,13 +66,15 @@ class SlabDomain final : public Domain {
   // Sends to_left and to_right to the neighbours and receives what they sent this way; with
   // known_sizes the receive buffers already have the right sizes (the ghost updates).
   void exchange(bool known_sizes);
+  // Which way a departing owned grain at x goes (true: to the right neighbour), checked.
+  bool rightwards(real x, std::uint64_t id) const;
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   int rank_ = 0, size_ = 1, left_ = 0, right_ = 0;
   real lx_ = 0, halo_ = 0;
   std::vector<real> bounds_;
   bool distributed_ = false;
-  std::vector<double> to_left_, to_right_, from_left_, from_right_;
+  std::vector<double> to_left_, to_right_, from_left_, from_right_, springs_left_, springs_right_;
   std::vector<std::uint32_t> send_left_, send_right_;  // the owned grains that are ghosts of the neighbours
   std::size_t ghosts_from_left_ = 0, ghosts_from_right_ = 0;
   std::unordered_map<std::uint64_t, std::uint32_t> gone_;  // id -> index before, of the grains that left
