@@ -231,6 +231,7 @@ Simulation::Simulation(const StateIn& s, const SimParams& params, const WindSett
 }
 
 void Simulation::restore_collisions(const StateIn& s) {
+  if (domain_) return;  // the restoring constructor gave each rank its own log
   workspace_.collisions = s.group("contacts").get_lists("collisions");
 }
 

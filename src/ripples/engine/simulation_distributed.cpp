@@ -235,6 +235,7 @@ void Simulation::restore_distributed(const StateIn& s, const WindSettings* wind)
     if (counts.size() < 5 || values.empty()) part.fail("the rank's part is truncated");
     const std::size_t local = counts[0], ghosts = counts[1], pairs = counts[3], lists = counts[4];
     if (counts.size() < 5 + lists + local || values.size() < 1 + pairs) part.fail("the rank's part is truncated");
+    if (ghosts > local) part.fail(fmt::format("{} ghosts among {} grains", ghosts, local));
     std::vector<std::uint32_t> at(local);
     for (std::size_t k = 0; k < local; ++k) at[k] = global_index(counts[5 + lists + k]);
     Grains::Scratch scratch;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <bit>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <stdexcept>
 
@@ -21,6 +22,13 @@ constexpr std::size_t kFields = 14;       // numbers per grain sent at a rebuild
 constexpr std::size_t kMotion = 5;        // per ghost at the other steps: x, z, vx, vz, omega
 
 MPI_Datatype mpi_real() { return sizeof(real) == sizeof(double) ? MPI_DOUBLE : MPI_FLOAT; }
+
+// An MPI count (an int), refused beyond INT_MAX rather than wrapped.
+int mpi_count(std::size_t n) {
+  if (n > static_cast<std::size_t>(INT_MAX))
+    throw std::runtime_error(fmt::format("slab domain: a message of {} numbers is more than MPI's int counts hold", n));
+  return static_cast<int>(n);
+}
 
 void pack(const Grains& g, const std::vector<real>& wall, std::size_t i, std::vector<double>& out) {
   const double v[kFields] = {g.x[i],      g.z[i],        g.vx[i],     g.vz[i],      g.omega[i],
@@ -122,10 +130,10 @@ void SlabDomain::exchange(bool known_sizes) {
     traffic_.bytes += 2 * sizeof(std::uint64_t);
   }
   MPI_Request req[4];
-  MPI_Irecv(from_left_.data(), static_cast<int>(from_left_.size()), MPI_DOUBLE, left_, kToRight, comm_, &req[0]);
-  MPI_Irecv(from_right_.data(), static_cast<int>(from_right_.size()), MPI_DOUBLE, right_, kToLeft, comm_, &req[1]);
-  MPI_Isend(to_left_.data(), static_cast<int>(to_left_.size()), MPI_DOUBLE, left_, kToLeft, comm_, &req[2]);
-  MPI_Isend(to_right_.data(), static_cast<int>(to_right_.size()), MPI_DOUBLE, right_, kToRight, comm_, &req[3]);
+  MPI_Irecv(from_left_.data(), mpi_count(from_left_.size()), MPI_DOUBLE, left_, kToRight, comm_, &req[0]);
+  MPI_Irecv(from_right_.data(), mpi_count(from_right_.size()), MPI_DOUBLE, right_, kToLeft, comm_, &req[1]);
+  MPI_Isend(to_left_.data(), mpi_count(to_left_.size()), MPI_DOUBLE, left_, kToLeft, comm_, &req[2]);
+  MPI_Isend(to_right_.data(), mpi_count(to_right_.size()), MPI_DOUBLE, right_, kToRight, comm_, &req[3]);
   MPI_Waitall(4, req, MPI_STATUSES_IGNORE);
   traffic_.messages += 2;
   traffic_.bytes += (to_left_.size() + to_right_.size()) * sizeof(double);
@@ -311,16 +319,23 @@ real SlabDomain::max(real local) {
   return local;
 }
 
-// Reduced on rank 0 and broadcast: the same bits on every rank (an all-reduce may add in another
-// order on each rank, and every rank must solve the same fluid column).
+// Gathered on rank 0, added there in rank order and broadcast: the same bits on every rank (an
+// all-reduce may add in another order on each rank, and every rank must solve the same fluid
+// column), and the same bits whatever algorithm or placement MPI picks for its reductions (the
+// order of MPI_Reduce is only recommended to be fixed). The arrays are small: the wind's bins
+// and Z(x)'s columns.
 void SlabDomain::sum(std::span<real> v) {
   const auto t0 = std::chrono::steady_clock::now();
-  const int n = static_cast<int>(v.size());
+  const std::size_t n = v.size();
+  const int count = mpi_count(n);
+  if (rank_ == 0) sum_buffer_.resize(n * static_cast<std::size_t>(size_));
+  MPI_Gather(v.data(), count, mpi_real(), sum_buffer_.data(), count, mpi_real(), 0, comm_);
   if (rank_ == 0)
-    MPI_Reduce(MPI_IN_PLACE, v.data(), n, mpi_real(), MPI_SUM, 0, comm_);
-  else
-    MPI_Reduce(v.data(), nullptr, n, mpi_real(), MPI_SUM, 0, comm_);
-  MPI_Bcast(v.data(), n, mpi_real(), 0, comm_);
+    for (int r = 1; r < size_; ++r) {
+      const real* part = sum_buffer_.data() + n * static_cast<std::size_t>(r);
+      for (std::size_t k = 0; k < n; ++k) v[k] += part[k];
+    }
+  MPI_Bcast(v.data(), count, mpi_real(), 0, comm_);
   traffic_.collective_seconds += seconds_since(t0);
 }
 
@@ -328,12 +343,13 @@ Grains SlabDomain::gather(const Grains& g) const {
   std::vector<double> mine;
   const std::vector<real> no_wall(g.owned(), 0);
   for (std::size_t i = 0; i < g.owned(); ++i) pack(g, no_wall, i, mine);
-  const int count = static_cast<int>(mine.size());
+  const int count = mpi_count(mine.size());
   std::vector<int> counts(static_cast<std::size_t>(size_)), offsets(static_cast<std::size_t>(size_), 0);
   MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
   for (int r = 1; r < size_; ++r)
-    offsets[static_cast<std::size_t>(r)] = offsets[static_cast<std::size_t>(r) - 1] + counts[static_cast<std::size_t>(r) - 1];
-  std::vector<double> all(static_cast<std::size_t>(offsets.back() + counts.back()));
+    offsets[static_cast<std::size_t>(r)] = mpi_count(static_cast<std::size_t>(offsets[static_cast<std::size_t>(r) - 1]) +
+                                              static_cast<std::size_t>(counts[static_cast<std::size_t>(r) - 1]));
+  std::vector<double> all(static_cast<std::size_t>(offsets.back()) + static_cast<std::size_t>(counts.back()));
   MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm_);
   Grains out;
   std::vector<real> wall;
@@ -352,14 +368,15 @@ Grains SlabDomain::gather(const Grains& g) const {
 namespace {
 template <class T>
 std::vector<T> gather_root(std::span<const T> v, MPI_Datatype type, MPI_Comm comm, int rank, int size) {
-  const int count = static_cast<int>(v.size());
+  const int count = mpi_count(v.size());
   std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size), 0);
   MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
   std::vector<T> all;
   if (rank == 0) {
     for (int r = 1; r < size; ++r)
-      offsets[static_cast<std::size_t>(r)] = offsets[static_cast<std::size_t>(r) - 1] + counts[static_cast<std::size_t>(r) - 1];
-    all.resize(static_cast<std::size_t>(offsets.back() + counts.back()));
+      offsets[static_cast<std::size_t>(r)] = mpi_count(static_cast<std::size_t>(offsets[static_cast<std::size_t>(r) - 1]) +
+                                                static_cast<std::size_t>(counts[static_cast<std::size_t>(r) - 1]));
+    all.resize(static_cast<std::size_t>(offsets.back()) + static_cast<std::size_t>(counts.back()));
   }
   MPI_Gatherv(v.data(), count, type, all.data(), counts.data(), offsets.data(), type, 0, comm);
   return all;
@@ -402,6 +419,7 @@ Domain::Used SlabDomain::import_state(std::span<const std::uint64_t> counts, std
   }
   ghosts_from_left_ = static_cast<std::size_t>(next());
   ghosts_from_right_ = static_cast<std::size_t>(next());
+  if (k != counts.size()) throw std::runtime_error("the domain's state in the checkpoint has numbers after its end");
   const std::size_t nb = static_cast<std::size_t>(size_) + 1;
   if (values.size() < nb) throw std::runtime_error("the domain's slab faces in the checkpoint are truncated");
   bounds_.assign(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(nb));

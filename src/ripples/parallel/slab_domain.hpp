@@ -79,6 +79,7 @@ class SlabDomain final : public Domain {
   std::size_t ghosts_from_left_ = 0, ghosts_from_right_ = 0;
   std::unordered_map<std::uint64_t, std::uint32_t> gone_;  // id -> index before, of the grains that left
   std::vector<std::uint32_t> keep_;
+  std::vector<real> sum_buffer_;  // sum: every rank's part, on rank 0
   Grains::Scratch scratch_;
   Traffic traffic_;
 };
