@@ -14,10 +14,12 @@
 // The case: a rough floor and 480 grains of diameters 0.8-1.2 d dropped on it with a drift of
 // 1.5 sqrt(g d) along x under a wind of u_* = 5 sqrt(g d) that the grains slow down: they cross
 // slab faces and the periodic seam, collide, settle and are driven, with the wind's sums reduced
-// over the ranks. Also checked: two decomposed runs are the same bit for bit.
+// over the ranks. Also checked: two decomposed runs are the same bit for bit. With the argument
+// "skins", the same with per-grain skins.
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <mpi.h>
@@ -48,6 +50,12 @@ int main(int argc, char** argv) {
 
   Case forward = make_case(false);
   Case reversed_case = make_case(true);  // the yardstick keeps its reversed order: no re-sort
+  // "skins": per-grain skins (neighbor.skin_max = 1 d): the halo is the largest contact range
+  // plus the largest skin.
+  bool skins = false;
+  for (int a = 1; a < argc; ++a) skins |= std::string(argv[a]) == "skins";
+  for (Case* c : {&forward, &reversed_case})
+    if (skins) c->params.skin_max = 1, c->params.skin_time = 0.05;
   forward.params.sort_every = 500;  // the reference and the decomposed runs re-sort, as long runs do
   Simulation serial = start(forward, nullptr);
   Simulation reversed = start(reversed_case, nullptr);
@@ -92,10 +100,10 @@ int main(int argc, char** argv) {
   int all_ok = ok ? 1 : 0;
   if (size > 1) MPI_Allreduce(MPI_IN_PLACE, &all_ok, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
   if (rank == 0)
-    std::printf("%d ranks: %zu grains over %llu steps; largest difference from the serial run %.3g (reversed serial "
+    std::printf("%d ranks%s: %zu grains over %llu steps; largest difference from the serial run %.3g (reversed serial "
                 "run %.3g, allowed %.3g); repeat %.3g; energy %.3g relative; rank 0: %llu grains in across the seam, %llu "
                 "messages, %llu bytes\n",
-                size, dec.size(), static_cast<unsigned long long>(kSteps), diff, yardstick, allowed, repeat, de,
+                size, skins ? " (per-grain skins)" : "", dec.size(), static_cast<unsigned long long>(kSteps), diff, yardstick, allowed, repeat, de,
                 static_cast<unsigned long long>(traffic.from_left), static_cast<unsigned long long>(traffic.messages),
                 static_cast<unsigned long long>(traffic.bytes));
   return all_ok ? 0 : 1;
