@@ -19,12 +19,21 @@ for sig in INT TERM; do
   "$ripples" run case.toml -o s > s.log 2>&1 &
   pid=$!
   waited=0
-  while [ ! -e s/checkpoint.h5 ]; do  # the run may die or hang before its first checkpoint: say so
-    kill -0 "$pid" 2>/dev/null || { echo "the run ended before its first checkpoint:"; tail -5 s.log; exit 1; }
-    waited=$((waited + 1)); [ "$waited" -lt 1200 ] || { echo "no checkpoint after 60 s"; kill -9 "$pid"; exit 1; }
+  # The signal goes once the run has written its second checkpoint (t = 1: checkpoints are
+  # renamed into place, so the file's inode changes), not after a sleep: on a loaded machine the
+  # run has then taken steps, on a fast one it is far from its end (t = 40). The run may die or
+  # hang before: say so.
+  first=""
+  while :; do
+    kill -0 "$pid" 2>/dev/null || { echo "the run ended before its second checkpoint:"; tail -5 s.log; exit 1; }
+    waited=$((waited + 1)); [ "$waited" -lt 2400 ] || { echo "no second checkpoint after 120 s"; kill -9 "$pid"; exit 1; }
+    now=$(stat -c %i s/checkpoint.h5 2>/dev/null || true)
+    if [ -n "$now" ]; then
+      [ -z "$first" ] && first=$now
+      [ "$now" != "$first" ] && break
+    fi
     sleep 0.05
   done
-  sleep 0.7
   kill -$sig "$pid"
   rc=0; wait "$pid" || rc=$?
   [ "$rc" = "$expected" ] || { echo "SIG$sig: exit code $rc, expected $expected"; cat s.log; exit 1; }
