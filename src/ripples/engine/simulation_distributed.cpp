@@ -132,6 +132,13 @@ void Simulation::save_distributed(StateOut& s) const {
       v += sizes[2 * static_cast<std::size_t>(r) + 1];
     }
   }
+  // The wind's collective (its sums since the last solve, summed) before rank 0 writes anything:
+  // after it no rank waits for another in this function, so a write that fails on rank 0 does
+  // not leave the others waiting here.
+  if (wind_) {
+    StateOut w = s.group("wind");
+    wind_->save_state(w);
+  }
   s.put("time", time_);
   s.put("step", steps_);
   s.put("dt", p_.dt);
@@ -162,10 +169,6 @@ void Simulation::save_distributed(StateOut& s) const {
   c.put("history", std::span<const real>(history));
   c.put("wall_history", std::span<const real>(wall));
   c.put("collisions", collisions);
-  if (wind_) {
-    StateOut w = s.group("wind");
-    wind_->save_state(w);  // (a collective: the sums since the last solve, summed)
-  }
   StateOut dom = s.group("domain");
   dom.put("ranks", static_cast<std::uint64_t>(d.ranks()));
   std::size_t cat = 0, vat = 0;

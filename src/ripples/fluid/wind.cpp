@@ -78,6 +78,16 @@ void Wind::node_arrays(Self& w, F&& f) {
 }
 
 void Wind::save_state(StateOut& s) const {
+  // Several ranks: the sums since the last solve are each rank's own part; the state holds their
+  // total (each rank's part goes into its own group: append_rank_part). The totals first, before
+  // anything is written, so that a write that fails on the writing rank leaves no other rank
+  // waiting in this collective.
+  std::vector<std::pair<const std::vector<real>*, std::vector<real>>> totals;
+  if (rank_sum_)
+    rank_part_arrays(*this, [&](const char*, const std::vector<real>& v) {
+      totals.emplace_back(&v, v);
+      rank_sum_(totals.back().second);
+    });
   s.put("u_star", params_.u_star);
   s.put("ramp_time", forcing_.ramp_time);
   s.put("spin_up_u_star", forcing_.spin_up_u_star);
@@ -94,16 +104,11 @@ void Wind::save_state(StateOut& s) const {
   s.put("shots", shots_);
   s.put("z", std::span<const real>(z_));
   s.put("bed_z", std::span<const real>(bed_z_));
-  // Several ranks: the sums since the last solve are each rank's own part; the state holds their
-  // total (and each rank's part goes into its own group: save_rank_part).
   node_arrays(*this, [&](const char* name, const std::vector<real>& v) {
-    if (!rank_sum_ || !is_rank_part(v)) {
-      s.put(name, std::span<const real>(v));
-      return;
-    }
-    std::vector<real> total = v;
-    rank_sum_(total);
-    s.put(name, std::span<const real>(total));
+    const std::vector<real>* out = &v;
+    for (const auto& [of, total] : totals)
+      if (of == &v) out = &total;
+    s.put(name, std::span<const real>(*out));
   });
 }
 
@@ -114,12 +119,6 @@ void Wind::rank_part_arrays(Self& w, F&& f) {
   f("intercept_sum", w.intercept_sum_);
   f("volume_sum", w.volume_sum_);
   f("applied_sum", w.applied_sum_);
-}
-
-bool Wind::is_rank_part(const std::vector<real>& v) const {
-  bool part = false;
-  rank_part_arrays(*this, [&](const char*, const std::vector<real>& p) { part |= &p == &v; });
-  return part;
 }
 
 void Wind::append_rank_part(std::vector<real>& out) const {

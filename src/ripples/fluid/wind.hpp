@@ -137,7 +137,6 @@ class Wind {
   void update_cell_fluid();
   template <class Self, class F>
   static void rank_part_arrays(Self& w, F&& f);  // the sums since the last solve, by name
-  bool is_rank_part(const std::vector<real>& v) const;
   std::vector<real> cell_fluid_;
   template <class Self, class F>
   static void node_arrays(Self& w, F&& f);  // the per-node state arrays, by name
