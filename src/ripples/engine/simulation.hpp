@@ -66,9 +66,13 @@ class Simulation {
   // springs: the contact history to start from (a saved bed); pairs not in contact are ignored.
   // The forces of the initial state are evaluated without advancing the springs.
   // domain: several ranks (engine/domain.hpp); every rank is handed the same grains and keeps its
-  // own. Then energy(), kinetic_energy_per_free_grain() and save_state() are collectives,
-  // grains() holds the rank's own grains and its ghosts, and the quiescent bed and re-sort
-  // listeners are not available (std::invalid_argument, std::logic_error).
+  // own. Then energy(), kinetic_energy_per_free_grain(), save_state(), sort_grains() and the
+  // wind's measured_tau_p() are collectives (every rank calls them, in the same order);
+  // grains() holds the rank's own grains and its ghosts, springs(), last_contacts() and
+  // collisions() are the rank's (its pairs with ghosts included, so pairs across a face are on
+  // two ranks); the quiescent bed and re-sort listeners are not available
+  // (std::invalid_argument, std::logic_error). The domain is the simulation's own: one domain,
+  // one simulation.
   Simulation(Grains grains, const SimParams& params, const ContactSprings& springs = {},
              std::shared_ptr<Domain> domain = {});
   // Restores a simulation saved by save_state, bit for bit: stepping it on gives the same numbers
