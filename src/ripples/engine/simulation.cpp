@@ -51,17 +51,18 @@ void Simulation::rebuild_neighbors(bool sort) {
 // appended), the owned grains are re-sorted if due, the ghosts made anew, and the contact history
 // renamed to the new indices before the build carries it over.
 void Simulation::rebuild_distributed(bool sort) {
-  // The springs of the pairs of the grains that leave go with them.
+  // The springs of the pairs of the grains that leave go with them (most rebuilds move none).
   ContactSprings leaving, arrived;
-  if (!nl_.start().empty()) {
-    const std::size_t owned = g_.owned();
+  std::vector<std::uint8_t> leaves(g_.size(), 0);  // the ghosts stay 0: their owners send them
+  bool any_leaves = false;
+  for (std::size_t i = 0; i < g_.owned(); ++i) any_leaves |= (leaves[i] = domain_->leaves(g_.x[i])) != 0;
+  if (any_leaves && !nl_.start().empty()) {
     const auto& start = nl_.start();
     const auto& partner = nl_.partner();
     for (std::size_t i = 0; i < g_.size(); ++i) {
-      const bool i_leaves = i < owned && domain_->leaves(g_.x[i]);
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
         const std::uint32_t j = partner[k];
-        if (history_[k] == 0 || !(i_leaves || (j < owned && domain_->leaves(g_.x[j])))) continue;
+        if (history_[k] == 0 || !(leaves[i] || leaves[j])) continue;
         leaving.id_a.push_back(g_.id[i]);
         leaving.id_b.push_back(g_.id[j]);
         leaving.spring.push_back(history_[k]);

@@ -451,16 +451,16 @@ void Wind::sample_all(const Grains& g, real w) {
 
 // Folds the mean per step since the last solve into the running averages, with weight w.
 void Wind::fold(real w) {
-  if (rank_sum_) {
-    const std::size_t m = slope_sum_.size();
-    rank_buffer_.resize(3 * m);
-    std::copy(slope_sum_.begin(), slope_sum_.end(), rank_buffer_.begin());
-    std::copy(intercept_sum_.begin(), intercept_sum_.end(), rank_buffer_.begin() + m);
-    std::copy(volume_sum_.begin(), volume_sum_.end(), rank_buffer_.begin() + 2 * m);
+  if (rank_sum_) {  // the three bins summed over the ranks in one call
+    const auto bins = {&slope_sum_, &intercept_sum_, &volume_sum_};
+    rank_buffer_.clear();
+    for (const auto* v : bins) rank_buffer_.insert(rank_buffer_.end(), v->begin(), v->end());
     rank_sum_(rank_buffer_);
-    std::copy(rank_buffer_.begin(), rank_buffer_.begin() + m, slope_sum_.begin());
-    std::copy(rank_buffer_.begin() + m, rank_buffer_.begin() + 2 * m, intercept_sum_.begin());
-    std::copy(rank_buffer_.begin() + 2 * m, rank_buffer_.end(), volume_sum_.begin());
+    auto at = rank_buffer_.cbegin();
+    for (auto* v : bins) {
+      std::copy_n(at, v->size(), v->begin());
+      at += static_cast<std::ptrdiff_t>(v->size());
+    }
   }
   const real inv_steps = 1 / static_cast<real>(std::max<std::uint64_t>(steps_since_solve_, 1));
   const real area = lx_ * kBoxThickness;
