@@ -13,6 +13,8 @@
 #                 its second half (the wind's averages and the held bed are built in the first)
 #   REPEAT        repeats, default 2
 #   QUIESCENT     the [quiescent] keys of the "on" variant (default: enabled = true, the defaults)
+#   RANKS         also time each executable on this many MPI ranks of 1 thread (`mpirun -np RANKS
+#                 ripples run`, outputs and diagnostics included; the quiescent bed off only)
 # Prints one line per run and a table of the medians: simulated time per wall second and, from the
 # run's own end-of-run line, the share of each phase of the step.
 set -euo pipefail
@@ -89,14 +91,24 @@ PY
 
 results=$work/results.txt
 : > "$results"
+layouts=(1t "${ncores}t")
+[ "${RANKS:-1}" -gt 1 ] && layouts+=("${RANKS}r")
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 for r in $(seq 1 "$repeat"); do
-  for threads in 1 "$ncores"; do
+  for layout in "${layouts[@]}"; do
+    # Nt: one process of N threads; Nr: N MPI ranks of one thread each.
+    threads=${layout%[tr]} launch=()
+    if [ "${layout: -1}" = r ]; then
+      launch=(mpirun --oversubscribe --bind-to core -np "$threads")
+      threads=1
+    fi
     for variant in off on; do
+      [ ${#launch[@]} -gt 0 ] && [ "$variant" = on ] && continue
       for k in "${!bins[@]}"; do
         b=${bins[$k]}
-        out=$work/run_${k}_${variant}_${threads}
+        out=$work/run_${k}_${variant}_${layout}
         rm -rf "$out"
-        if ! OMP_NUM_THREADS=$threads "$b" run "$work/$variant.toml" -o "$out" > "$out.log" 2>&1; then
+        if ! OMP_NUM_THREADS=$threads "${launch[@]}" "$b" run "$work/$variant.toml" -o "$out" > "$out.log" 2>&1; then
           if grep -q "unknown table \[quiescent\]" "$out.log"; then continue; fi
           echo "paper_case.sh: $b failed on $variant, $threads thread(s):" >&2
           tail -3 "$out.log" >&2
@@ -106,8 +118,8 @@ for r in $(seq 1 "$repeat"); do
         phases=$(sed -n 's/^\[run\] the steps took [^:]*: //p' "$out.log")
         held=$(sed -n 's/^\[quiescent\] \([0-9]*\) of \([0-9]*\) free grains held.*/\1 of \2 held/p' "$out.log")
         diag=$(sed -n 's/^\[transport\] the diagnostics took .*(\([0-9.]*\) %)/\1/p' "$out.log")
-        echo "repeat $r | $b | $threads thread(s) | quiescent $variant | $v sqrt(d/g) per wall s | diagnostics ${diag:-?} % of the run | ${phases:-} ${held:+| $held}"
-        echo "$k $threads $variant $v" >> "$results"
+        echo "repeat $r | $b | $layout | quiescent $variant | $v sqrt(d/g) per wall s | diagnostics ${diag:-?} % of the run | ${phases:-} ${held:+| $held}"
+        echo "$k $layout $variant $v" >> "$results"
         rm -rf "$out"
       done
     done
@@ -121,13 +133,15 @@ rows = [l.split() for l in open(sys.argv[1]) if l.strip()]
 bins = sys.argv[2:]
 med = {}
 for k, t, v, x in rows:
-    med.setdefault((int(k), int(t), v), []).append(float(x))
-for t in sorted({int(r[1]) for r in rows}):
+    med.setdefault((int(k), t, v), []).append(float(x))
+layouts = list(dict.fromkeys(r[1] for r in rows))  # Nt: N threads; Nr: N ranks of 1 thread
+one = statistics.median(med[(0, "1t", "off")])
+for t in layouts:
     base = statistics.median(med[(0, t, "off")])
     for (k, tt, v), xs in sorted(med.items()):
         if tt != t:
             continue
         m = statistics.median(xs)
-        print(f"{t} thread(s) | {bins[k]} | quiescent {v} | {m:.3f} sqrt(d/g)/s "
-              f"(min {min(xs):.3f}, max {max(xs):.3f}) | {m / base:.2f}x")
+        print(f"{t} | {bins[k]} | quiescent {v} | {m:.3f} sqrt(d/g)/s "
+              f"(min {min(xs):.3f}, max {max(xs):.3f}) | {m / base:.2f}x | {m / one:.2f}x the first on 1 thread")
 PY

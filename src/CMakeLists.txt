@@ -82,7 +82,7 @@ endif()
 ripples_layer(config LAYERS physics DEPS PkgConfig::TOMLPP)  # the case's parameters
 ripples_layer(analysis LAYERS physics io DEPS PkgConfig::FFTW3)  # measurements and fits
 ripples_layer(setup LAYERS engine analysis config)     # initial grains; Config -> engine parameters
-ripples_layer(run LAYERS setup)                        # the driver, faults, progress, recorders
+ripples_layer(run LAYERS setup parallel)               # the driver, faults, progress, recorders
 ripples_layer(studies LAYERS run)                      # sweeps, threshold, dispersion
 
 # The contact kernel, the first half step and the fluid forces below the column are cloned for AVX-512 and AVX2 (core/clones.hpp):

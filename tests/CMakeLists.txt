@@ -66,11 +66,17 @@ if(RIPPLES_MPI)
     set_tests_properties(mpi.rank_dies_np${np} PROPERTIES TIMEOUT 60 LABELS mpi
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   endforeach()
-  # The commands refuse several ranks (their driver and outputs are serial) with a message.
-  add_test(NAME mpi.commands_refuse_ranks
-           COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ripples> run
-                   ${CMAKE_CURRENT_SOURCE_DIR}/data/cli/small_transport.toml -o ${CMAKE_CURRENT_BINARY_DIR}/mpi_refused)
-  set_tests_properties(mpi.commands_refuse_ranks PROPERTIES TIMEOUT 60 LABELS mpi
-    PASS_REGULAR_EXPRESSION "started on 2 MPI ranks; the commands of ripples run on one rank so far"
+  # `ripples run` and `ripples resume` on 1-4 ranks against the serial run; restarts across rank
+  # counts, signals, faults and bad input stopping every rank; the studies refusing ranks.
+  add_test(NAME mpi.run_commands
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run_commands.sh $<TARGET_FILE:ripples>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi.run_commands PROPERTIES TIMEOUT 300 LABELS mpi
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  # q_s over 60 sqrt(d/g) on 2 ranks against the serial run, errors from 8 independent beds.
+  add_test(NAME mpi.long_horizon_q_s
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/long_horizon.sh $<TARGET_FILE:ripples>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi.long_horizon_q_s PROPERTIES TIMEOUT 600 LABELS mpi
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 endif()

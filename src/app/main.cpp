@@ -98,19 +98,9 @@ StudyStep study_step(const StudyCli& s, int argc, char** argv, const std::string
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Under mpirun with several ranks the engine decomposes the box (docs/cluster.md), but the
-  // run driver, its outputs and checkpoints work on one rank only so far: refuse rather than run
-  // N copies of the case that write the same files.
+  // Under mpirun with several ranks `ripples run` and `ripples resume` decompose the box into
+  // slabs, one a rank (docs/cluster.md).
   MpiSession mpi(argc, argv);
-  if (world_size() > 1) {
-    if (world_rank() == 0)
-      fmt::print(stderr,
-                 "ripples: started on {} MPI ranks; the commands of ripples run on one rank so far (the engine's "
-                 "slab decomposition is tested on its own: docs/cluster.md). Start ripples without mpirun, or "
-                 "with -np 1; threads: OMP_NUM_THREADS\n",
-                 world_size());
-    return 2;
-  }
   CLI::App app{"ripples: discrete-element simulation of wind-blown sand (Duran, Claudin & Andreotti 2014)"};
   app.set_version_flag("--version", fmt::format("ripples {} ({})", version, git_hash));
   app.require_subcommand(1);
@@ -207,6 +197,30 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
 
+  const int ranks = world_size();
+  const bool first_rank = world_rank() == 0;
+  if (ranks > 1 && !*run && !*resume) {
+    // The studies start runs of their own (as processes, or as Slurm tasks); the other commands
+    // are quick and serial.
+    if (first_rank)
+      fmt::print(stderr,
+                 "ripples: started on {} MPI ranks: only `ripples run` and `ripples resume` run on several ranks. "
+                 "Start the other commands without mpirun (a study's runs on a cluster: --slurm, docs/cluster.md)\n",
+                 ranks);
+    return 2;
+  }
+  // Several ranks: an error on one rank (a file rank 0 cannot write, a fault in one slab) stops
+  // every rank, since the others would wait for it in their next collective.
+  auto failed = [&](const char* what, const char* message, int code) {
+    if (ranks == 1) {
+      fmt::print(stderr, "ripples: {}{}\n", what, message);
+      return code;
+    }
+    fmt::print(stderr, "ripples: {}(rank {} of {}) {}\n", what, world_rank(), ranks, message);
+    std::fflush(stderr);
+    abort_all(code);
+  };
+
   try {
     if (*config) {
       std::fputs(to_toml(load(config_file)).c_str(), stdout);
@@ -245,6 +259,7 @@ int main(int argc, char** argv) {
       validate(cfg);
       r = run_case(cfg);
     }
+    if (!first_rank) return r.stopped_by_signal ? 128 + r.stopped_by_signal : 0;
     if (r.stopped_by_signal) {
       fmt::print("stopped at t = {:.3f} sqrt(d/g) (step {}) by signal {}; checkpoint in {}/checkpoint.h5: continue with "
                  "`ripples resume {}`\n", r.sim_time, r.steps, r.stopped_by_signal, r.dir, r.dir);
@@ -256,10 +271,8 @@ int main(int argc, char** argv) {
                r.steps, r.sim_time, r.wall_seconds, r.dir, r.dir);
     return 0;
   } catch (const ConfigError& e) {
-    fmt::print(stderr, "ripples: configuration error: {}\n", e.what());
-    return 2;
+    return failed("configuration error: ", e.what(), 2);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "ripples: error: {}\n", e.what());
-    return 3;
+    return failed("error: ", e.what(), 3);
   }
 }

@@ -14,8 +14,10 @@
 // The case: a rough floor and 480 grains of diameters 0.8-1.2 d dropped on it with a drift of
 // 1.5 sqrt(g d) along x under a wind of u_* = 5 sqrt(g d) that the grains slow down: they cross
 // slab faces and the periodic seam, collide, settle and are driven, with the wind's sums reduced
-// over the ranks. Also checked: two decomposed runs are the same bit for bit. With the argument
-// "skins", the same with per-grain skins.
+// over the ranks. Also checked: two decomposed runs are the same bit for bit, and the contacts and
+// the collision log gathered over the ranks count each pair once, as the serial run does (exact
+// counts: within the round-off horizon no contact is near enough its threshold to flip). With
+// the argument "skins", the same with per-grain skins.
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
@@ -61,6 +63,9 @@ int main(int argc, char** argv) {
   Simulation reversed = start(reversed_case, nullptr);
   Simulation decomposed = start(forward, make_domain());
   Simulation again = start(forward, make_domain());
+  constexpr real kCollisionSpeed = 0.1;  // [sqrt(g d)]: the dropped grains' impacts
+  serial.log_collisions(kCollisionSpeed);
+  decomposed.log_collisions(kCollisionSpeed);
   for (std::uint64_t s = 0; s < kSteps; ++s) {
     serial.step();
     reversed.step();
@@ -85,6 +90,15 @@ int main(int argc, char** argv) {
   if (!(diff <= allowed)) fail("the decomposed run left the serial one by more than round-off", diff);
   if (repeat != 0) fail("two decomposed runs differ", repeat);
   if (size == 1 && diff != 0) fail("one rank is not the serial run bit for bit", diff);
+  std::size_t serial_collisions = 0;
+  for (const auto& list : serial.collisions()) serial_collisions += list.size();
+  const std::size_t collisions = decomposed.gathered_collisions().size();
+  const ContactStats contacts = decomposed.gathered_contacts();
+  if (rank == 0 && collisions != serial_collisions)
+    fail("the collisions gathered over the ranks are not the serial run's: count", static_cast<double>(collisions));
+  if (rank == 0 && serial_collisions < 100) fail("too few collisions logged to test the count", static_cast<double>(serial_collisions));
+  if (rank == 0 && contacts.contacts != serial.last_contacts().contacts)
+    fail("the contacts summed over the ranks are not the serial run's: count", static_cast<double>(contacts.contacts));
   const Energy e_ref = serial.energy(), e_dec = decomposed.energy();
   const double de = std::fabs(e_ref.total() - e_dec.total()) / std::fabs(e_ref.total());
   if (!(de < 1e-9)) fail("the energies differ (relative)", de);
@@ -101,9 +115,9 @@ int main(int argc, char** argv) {
   if (size > 1) MPI_Allreduce(MPI_IN_PLACE, &all_ok, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
   if (rank == 0)
     std::printf("%d ranks%s: %zu grains over %llu steps; largest difference from the serial run %.3g (reversed serial "
-                "run %.3g, allowed %.3g); repeat %.3g; energy %.3g relative; rank 0: %llu grains in across the seam, %llu "
+                "run %.3g, allowed %.3g); repeat %.3g; energy %.3g relative; %zu collisions, %zu contacts; rank 0: %llu grains in across the seam, %llu "
                 "messages, %llu bytes\n",
-                size, skins ? " (per-grain skins)" : "", dec.size(), static_cast<unsigned long long>(kSteps), diff, yardstick, allowed, repeat, de,
+                size, skins ? " (per-grain skins)" : "", dec.size(), static_cast<unsigned long long>(kSteps), diff, yardstick, allowed, repeat, de, collisions, contacts.contacts,
                 static_cast<unsigned long long>(traffic.from_left), static_cast<unsigned long long>(traffic.messages),
                 static_cast<unsigned long long>(traffic.bytes));
   return all_ok ? 0 : 1;

@@ -27,11 +27,20 @@ struct Arrays {
   real* __restrict fz;
   real* __restrict tq;
   real* __restrict hist;
+  // Several ranks: a pair of grains that two ranks hold (an owned grain and a ghost, or two
+  // ghosts) is computed wherever it is held, but counted (contacts, the collision log) only on
+  // the rank that owns its grain of lower id, so that the counts add up over the ranks. One rank:
+  // every grain is owned (owned = n) and every pair counts.
+  const std::uint64_t* __restrict id;
+  std::size_t rank_owned;
+  bool all_count;  // no ghosts
+  bool counts(std::size_t i, std::size_t j) const { return all_count || (id[i] < id[j] ? i : j) < rank_owned; }
 };
 
 Arrays arrays(Grains& g, const NeighborList& nl, std::vector<real>& history) {
   return {nl.start().data(), nl.partner().data(), nl.first().data(), g.x.data(), g.z.data(), g.vx.data(), g.vz.data(),
-          g.omega.data(), g.radius.data(), g.inv_mass.data(), g.fx.data(), g.fz.data(), g.torque.data(), history.data()};
+          g.omega.data(), g.radius.data(), g.inv_mass.data(), g.fx.data(), g.fz.data(), g.torque.data(), history.data(),
+          g.id.data(), g.owned(), g.ghosts == 0};
 }
 
 // The contact of pair k = (i, j) (pair_interaction): advances its spring, adds -F to j and
@@ -49,7 +58,8 @@ inline bool pair_force(const Arrays& a, std::uint32_t k, std::size_t i, std::uin
     a.hist[k] = 0;
     return false;
   }
-  if (collisions && f.collision()) collisions->push_back(a.z[j] + dz * (rj / (ri + rj)));
+  const bool counted = a.counts(i, j);
+  if (collisions && f.collision() && counted) collisions->push_back(a.z[j] + dz * (rj / (ri + rj)));
   a.hist[k] = f.spring;
   fxk = f.fx;
   fzk = f.fz;
@@ -57,7 +67,7 @@ inline bool pair_force(const Arrays& a, std::uint32_t k, std::size_t i, std::uin
   a.fx[j] -= fxk;
   a.fz[j] -= fzk;
   a.tq[j] += f.torque_j;
-  ++st.contacts;
+  st.contacts += counted;
   if (f.overlap > st.max_overlap) st.max_overlap = f.overlap;
   return true;
 }
@@ -205,14 +215,14 @@ ContactStats pair_block(std::size_t begin, std::size_t end, std::size_t owned, c
           continue;
         }
         if (out.flag[q] & 2u) [[unlikely]]
-          collisions->push_back(out.cz[q]);
+          if (a.counts(i, j)) collisions->push_back(out.cz[q]);
         fxi += out.fx[q];
         fzi += out.fz[q];
         tqi += out.ti[q];
         a.fx[j] -= out.fx[q];
         a.fz[j] -= out.fz[q];
         a.tq[j] += out.tj[q];
-        contacts += out.flag[q] & 1u;
+        contacts += out.flag[q] & static_cast<std::uint32_t>(a.counts(i, j));
         max_overlap = out.overlap[q] > max_overlap ? out.overlap[q] : max_overlap;
       }
       a.fx[i] += fxi;
@@ -285,7 +295,7 @@ ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vecto
 
 ContactStats compute_floor_contacts(Grains& g, std::vector<real>& wall_history,
                                     const ContactParams& p, real dt) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g.owned());  // (ghosts: their owners count them)
   std::size_t contacts = 0;
   real max_overlap = 0;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinGrains) \

@@ -41,13 +41,17 @@ struct ContactWorkspace {
 
 // Grain-grain contacts over the half neighbour list; history[k] is the tangential spring of pair k.
 // dt is the time over which the springs advance (0 re-evaluates the forces of a state as it is).
+// With ghosts (several ranks) every pair on the list is computed, but the returned count and the
+// collision log take a pair only on the rank that owns its grain of lower id, so that they add up
+// over the ranks to the serial run's.
 ContactStats compute_pair_contacts(Grains& g, const NeighborList& nl, std::vector<real>& history,
                                    const ContactParams& p, real lx, real dt, ContactWorkspace& ws);
 
 // Contacts with the flat wall z = 0 (the wall has infinite mass and does not move; floor_interaction
 // of physics/pair_interaction.hpp). wall_history holds one tangential spring per grain; it is
 // reset when the grain leaves the wall (written only when it was not 0 already, so the scan of a
-// bed far above the floor writes nothing). Fixed grains never touch it.
+// bed far above the floor writes nothing). Fixed grains never touch it. With ghosts (several
+// ranks), the owned grains only.
 ContactStats compute_floor_contacts(Grains& g, std::vector<real>& wall_history,
                                     const ContactParams& p, real dt);
 

@@ -141,6 +141,16 @@ class Simulation {
   Energy energy() const;
   real kinetic_energy_per_free_grain() const;
 
+  // The run's state whole, for what records it (the run driver's outputs). One rank: grains(),
+  // springs(), the collision log and last_contacts() as they are. With a domain, collectives, and
+  // the result is on rank 0 only (empty, or zero, on the others): every rank's owned grains in id
+  // order; the springs, each pair once; the collision logs of every rank (each collision once) in
+  // rank order; the contacts summed and the largest overlap.
+  Grains gathered_grains() const;
+  ContactSprings gathered_springs() const;
+  std::vector<real> gathered_collisions() const;
+  ContactStats gathered_contacts() const;
+
   // Phase timing (benchmarks): off by default; on, each step reads the clock six or seven times
   // (~0.1 us in all against >= 50 us for a step of 2,000 grains).
   void time_phases(bool on) {
@@ -168,6 +178,7 @@ class Simulation {
   static void place_springs(const NeighborList& nl, std::span<const std::uint64_t> ids, const ContactSprings& springs,
                             std::vector<real>& history, std::vector<real>& wall);
   void save_distributed(StateOut& s) const;  // engine/simulation_distributed.cpp
+  ContactSprings gathered_pair_springs() const;  // (on rank 0; grain-grain only)
   void restore_distributed(const StateIn& s, const WindSettings* wind);
   void quiescent_step();  // marks grains to hold and to wake (QuiescentBed::after_forces)
   void rebuild_in_step(ContactStats& floor);  // the rebuild of a step; holds and wakes the marked grains

@@ -44,30 +44,43 @@ std::vector<T> picked(const std::vector<T>& v, std::span<const std::uint32_t> at
   return out;
 }
 
+// Every rank's owned grains on rank 0, in id order (nothing on the other ranks): the order, and
+// any per-grain array of the owned grains gathered in it.
+class ByIdOnRoot {
+ public:
+  ByIdOnRoot(const Domain& d, const Grains& g)
+      : d_(d), owned_(g.owned()), ids_(d.gather_to_root(std::span(g.id.data(), owned_))), by_id_(ids_.size()) {
+    std::iota(by_id_.begin(), by_id_.end(), 0u);
+    std::sort(by_id_.begin(), by_id_.end(), [&](std::uint32_t a, std::uint32_t b) { return ids_[a] < ids_[b]; });
+  }
+  std::vector<real> operator()(const std::vector<real>& v) const {
+    return picked(d_.gather_to_root(std::span(v.data(), owned_)), by_id_);
+  }
+  Grains grains(const Grains& g) const {
+    const ByIdOnRoot& gathered = *this;
+    Grains all;
+    all.x = gathered(g.x), all.z = gathered(g.z), all.vx = gathered(g.vx), all.vz = gathered(g.vz);
+    all.omega = gathered(g.omega), all.fx = gathered(g.fx), all.fz = gathered(g.fz), all.torque = gathered(g.torque);
+    all.radius = gathered(g.radius), all.inv_mass = gathered(g.inv_mass), all.inv_inertia = gathered(g.inv_inertia);
+    const std::vector<std::uint64_t> fixed(g.fixed.begin(), g.fixed.begin() + static_cast<std::ptrdiff_t>(owned_));
+    for (const std::uint64_t f : picked(d_.gather_to_root(fixed), by_id_)) all.fixed.push_back(static_cast<std::uint8_t>(f));
+    all.id = picked(ids_, by_id_);
+    return all;
+  }
+
+ private:
+  const Domain& d_;
+  std::size_t owned_;
+  std::vector<std::uint64_t> ids_;
+  std::vector<std::uint32_t> by_id_;
+};
+
 }  // namespace
 
-void Simulation::save_distributed(StateOut& s) const {
+// The springs, each pair once: from the rank that owns its grain of lower id; on rank 0.
+ContactSprings Simulation::gathered_pair_springs() const {
   const Domain& d = *domain_;
   const std::size_t owned = g_.owned();
-  // Every rank's owned grains on rank 0, in id order.
-  const std::vector<std::uint64_t> ids = d.gather_to_root(std::span(g_.id.data(), owned));
-  std::vector<std::uint32_t> by_id(ids.size());
-  std::iota(by_id.begin(), by_id.end(), 0u);
-  std::sort(by_id.begin(), by_id.end(), [&](std::uint32_t a, std::uint32_t b) { return ids[a] < ids[b]; });
-  auto gathered = [&](const std::vector<real>& v) { return picked(d.gather_to_root(std::span(v.data(), owned)), by_id); };
-  Grains all;
-  all.x = gathered(g_.x), all.z = gathered(g_.z), all.vx = gathered(g_.vx), all.vz = gathered(g_.vz);
-  all.omega = gathered(g_.omega), all.fx = gathered(g_.fx), all.fz = gathered(g_.fz), all.torque = gathered(g_.torque);
-  all.radius = gathered(g_.radius), all.inv_mass = gathered(g_.inv_mass), all.inv_inertia = gathered(g_.inv_inertia);
-  {
-    const std::vector<std::uint64_t> fixed(g_.fixed.begin(), g_.fixed.begin() + static_cast<std::ptrdiff_t>(owned));
-    for (const std::uint64_t f : picked(d.gather_to_root(fixed), by_id)) all.fixed.push_back(static_cast<std::uint8_t>(f));
-  }
-  all.id = picked(ids, by_id);
-  const std::vector<real> ref_x = gathered(nl_.reference_x()), ref_z = gathered(nl_.reference_z());
-  const std::vector<real> ref_skin = gathered(nl_.reference_skin()), wall = gathered(wall_history_);
-
-  // The springs, each pair once: from the rank that owns its grain of lower id.
   std::vector<std::uint64_t> pair_ids;
   std::vector<real> pair_springs;
   const auto& start = nl_.start();
@@ -83,6 +96,59 @@ void Simulation::save_distributed(StateOut& s) const {
     }
   const std::vector<std::uint64_t> all_pair_ids = d.gather_to_root(pair_ids);
   const std::vector<real> all_springs = d.gather_to_root(pair_springs);
+  ContactSprings springs;
+  for (std::size_t k = 0; k < all_springs.size(); ++k) {
+    springs.id_a.push_back(all_pair_ids[2 * k]);
+    springs.id_b.push_back(all_pair_ids[2 * k + 1]);
+    springs.spring.push_back(all_springs[k]);
+  }
+  return springs;
+}
+
+Grains Simulation::gathered_grains() const {
+  if (!domain_) return g_;
+  return ByIdOnRoot(*domain_, g_).grains(g_);
+}
+
+ContactSprings Simulation::gathered_springs() const {
+  if (!domain_) return springs();
+  ContactSprings s = gathered_pair_springs();
+  const std::size_t owned = g_.owned();
+  std::vector<std::uint64_t> ids;
+  std::vector<real> wall;
+  for (std::size_t i = 0; i < owned; ++i)
+    if (wall_history_[i] != 0) {
+      ids.push_back(g_.id[i]);
+      wall.push_back(wall_history_[i]);
+    }
+  s.wall_id = domain_->gather_to_root(ids);
+  s.wall_spring = domain_->gather_to_root(wall);
+  return s;
+}
+
+std::vector<real> Simulation::gathered_collisions() const {
+  std::vector<real> mine;
+  for (const auto& list : workspace_.collisions) mine.insert(mine.end(), list.begin(), list.end());
+  return domain_ ? domain_->gather_to_root(mine) : mine;
+}
+
+ContactStats Simulation::gathered_contacts() const {
+  if (!domain_) return stats_;
+  const std::vector<std::uint64_t> contacts = domain_->gather_to_root(std::vector<std::uint64_t>{stats_.contacts});
+  const std::vector<real> overlap = domain_->gather_to_root(std::vector<real>{stats_.max_overlap});
+  ContactStats all;
+  for (const std::uint64_t c : contacts) all.contacts += static_cast<std::size_t>(c);
+  for (const real o : overlap) all.max_overlap = std::max(all.max_overlap, o);
+  return all;
+}
+
+void Simulation::save_distributed(StateOut& s) const {
+  const Domain& d = *domain_;
+  const ByIdOnRoot gathered(d, g_);
+  const Grains all = gathered.grains(g_);
+  const std::vector<real> ref_x = gathered(nl_.reference_x()), ref_z = gathered(nl_.reference_z());
+  const std::vector<real> ref_skin = gathered(nl_.reference_skin()), wall = gathered(wall_history_);
+  const ContactSprings pair_springs = gathered_pair_springs();
 
   // This rank's own part, on rank 0 (see the file comment): counts = [grains, ghosts, contacts,
   // history length, collision lists, each list's length, ids..., domain...]; values =
@@ -109,14 +175,8 @@ void Simulation::save_distributed(StateOut& s) const {
     NeighborList nl = nl_;
     nl.build(at_positions(all, ref_x, ref_z), history, ref_skin);
     std::fill(history.begin(), history.end(), real(0));
-    ContactSprings springs;
-    for (std::size_t k = 0; k < all_springs.size(); ++k) {
-      springs.id_a.push_back(all_pair_ids[2 * k]);
-      springs.id_b.push_back(all_pair_ids[2 * k + 1]);
-      springs.spring.push_back(all_springs[k]);
-    }
     std::vector<real> no_wall(all.size(), 0);
-    place_springs(nl, all.id, springs, history, no_wall);
+    place_springs(nl, all.id, pair_springs, history, no_wall);
     // Every rank's collision log, as lists of their own.
     std::size_t c = 0, v = 0;
     for (int r = 0; r < d.ranks(); ++r) {

@@ -1,12 +1,15 @@
 #include "ripples/run/analyzer.hpp"
 
-#include "ripples/engine/simulation.hpp"
 #include "ripples/io/checkpoint.hpp"
 
 namespace ripples {
 
-void Analyzer::after_step(Simulation& sim) {
-  if (trigger_.interval <= 0 || trigger_.due(sim.time())) record(sim);
+void Analyzer::after_step(const RunView& run) {
+  if (trigger_.interval <= 0 || trigger_.due(run.time)) record(run);
+}
+
+bool Analyzer::due(std::uint64_t step, real t) const {
+  return trigger_.interval <= 0 ? due_at_step(step) : trigger_.pending(t);
 }
 
 void Analyzer::save(StateOut& s) const {

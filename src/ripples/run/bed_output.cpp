@@ -15,20 +15,20 @@ namespace ripples {
 
 BedRecorder::BedRecorder(const Config& cfg, RunOutput& out) : Analyzer(cfg.output.profile_interval), cfg_(cfg), out_(out) {}
 
-void BedRecorder::sample(const Simulation& sim) {
-  const std::vector<real>& z = sim.wind()->bed_elevation();
+void BedRecorder::sample(const RunView& run) {
+  const std::vector<real>& z = run.wind->bed_elevation();
   const real L = cfg_.domain.lx;
   const Mode dom = dominant_mode(z, L);
   const std::size_t mf = cfg_.bed.shape == BedShape::sine ? static_cast<std::size_t>(cfg_.bed.wavenumber_mode) : dom.m;
   const Mode followed = mf < z.size() / 2 ? mode(z, L, mf) : dom;
-  out_.append_value("/bed_analysis/time", sim.time());
+  out_.append_value("/bed_analysis/time", run.time);
   out_.append_value("/bed_analysis/wavelength_mode", dom.wavelength);
   out_.append_value("/bed_analysis/wavelength_autocorrelation", autocorrelation_wavelength(z, L));
   out_.append_value("/bed_analysis/amplitude", rms_amplitude(z));
   out_.append_value("/bed_analysis/dominant_mode", static_cast<real>(dom.m));
   out_.append_value("/bed_analysis/mode_amplitude", followed.amplitude);
   out_.append_value("/bed_analysis/mode_phase", followed.phase);
-  t_.push_back(sim.time());
+  t_.push_back(run.time);
   z_.push_back(z);
 }
 

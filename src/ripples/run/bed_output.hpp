@@ -48,7 +48,7 @@ struct BedSummary {
 class BedRecorder final : public Analyzer {
  public:
   BedRecorder(const Config& cfg, RunOutput& out);
-  void sample(const Simulation& sim);
+  void sample(const RunView& run);
   const char* name() const override { return "bed_recorder"; }
   // Fits over the samples at t >= from (the speed and the growth rate); writes the summary.
   BedSummary finish(real from);
@@ -56,7 +56,7 @@ class BedRecorder final : public Analyzer {
   void end_of_run(const RunEnd& end) override;
 
  protected:
-  void record(Simulation& sim) override { sample(sim); }
+  void record(const RunView& run) override { sample(run); }
   // Checkpoint: the profiles sampled so far (the fits at the end need them all).
   void save_state(StateOut& s) const override;
   void load_state(const StateIn& s) override;

@@ -205,7 +205,9 @@ void FaultChecker::after_step(const Simulation& sim) {
 
 std::optional<Fault> FaultChecker::find_in_arrays(const Simulation& sim) const {
   const Grains& g = sim.grains();
-  if (auto f = find_count_change(g, count0_, volume0_)) return f;
+  // (several ranks: a rank's grains come and go; the driver counts the gathered grains)
+  if (!sim.domain())
+    if (auto f = find_count_change(g, count0_, volume0_)) return f;
   if (auto f = find_non_finite(g)) return f;
   if (auto f = find_outside(g, lx_, height_)) return f;
   return find_box_crossing(g, sim.params().dt, lx_);

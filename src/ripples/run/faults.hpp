@@ -58,7 +58,8 @@ std::string likely_cause(const Fault& f, real dt, real t_contact);
 class FaultChecker {
  public:
   // The reference count and volume are those of sim now (the start of the run, or the state of a
-  // checkpoint, which was checked when it was written).
+  // checkpoint, which was checked when it was written). With a domain it checks the rank's own
+  // grains and ghosts, and not their count.
   FaultChecker(const Config& cfg, const Simulation& sim);
   // After every step: the overlap bound (O(1)); every checks.interval steps, scan().
   void after_step(const Simulation& sim);

@@ -32,6 +32,7 @@
 #include "ripples/run/wind_output.hpp"
 #include "ripples/run/bed_output.hpp"
 #include "ripples/run/transport_output.hpp"
+#include "ripples/parallel/mpi_session.hpp"
 #include "ripples/version.hpp"
 
 namespace ripples {
@@ -78,7 +79,7 @@ Bed build_initial(const Config& cfg, const RunHooks& hooks = {}) {
   };
   SettleReport rep;
   Bed bed = initial_bed(cfg, progress, &rep);
-  if (cfg.bed.source == BedSource::pour)
+  if (cfg.bed.source == BedSource::pour && world_rank() == 0)
     fmt::print(stderr, "[settle] bed of {} grains settled in {:.1f} sqrt(d/g) ({} steps), kinetic energy {:.2g} m g d per grain\n",
                bed.grains.count_free(), rep.time, rep.steps, rep.ke_per_grain);
   return bed;
@@ -173,7 +174,8 @@ std::string first_difference(const std::string& a, const std::string& b) {
 // One run being stepped: the simulation, its output, the analyzers and the triggers.
 class Driver {
  public:
-  Driver(const Config& cfg, std::string dir, std::string toml) : cfg_(cfg), dir_(std::move(dir)), toml_(std::move(toml)) {
+  Driver(const Config& cfg, std::string dir, std::string toml)
+      : cfg_(cfg), dir_(std::move(dir)), toml_(std::move(toml)), domain_(make_domain()), root_(world_rank() == 0) {
     res_.dir = dir_;
     res_.run_file = (fs::path(dir_) / "run.h5").string();
     res_.bed_file = (fs::path(dir_) / "bed.h5").string();
@@ -183,8 +185,10 @@ class Driver {
   void start(Bed bed) {
     const SimParams params = make_sim_params(cfg_, bed.grains);
     bed_ = initial_bed_measure(cfg_, bed.grains);
-    sim_ = std::make_unique<Simulation>(std::move(bed.grains), params, bed.springs);
-    tracked_ = track_indices(cfg_, sim_->grains());  // after the constructor's first sort
+    grain_count_ = bed.grains.size();
+    sim_ = std::make_unique<Simulation>(std::move(bed.grains), params, bed.springs, domain_);
+    gather();
+    if (root_) tracked_ = track_indices(cfg_, view_grains());  // after the constructor's first sort
     // The grains are scanned before the wind's first solve too, which fails on a grain that a bed
     // file's velocity throws out of the box (the fault names it; the failed solve would not).
     checker_.emplace(cfg_, *sim_);
@@ -192,6 +196,7 @@ class Driver {
     if (cfg_.wind.enabled) {
       sim_->enable_wind(wind_settings(cfg_.wind), bed_.phi_b, bed_.surface);
       const WindParams& w = sim_->wind()->params();
+      if (root_)
       fmt::print(stderr, "[wind] s = {:.6g}, R = {:.4g}, u_* = {:.4g} sqrt(g d) (Shields {:.4g}), rho_f = {:.4g} m/d^3, "
                  "nu = {:.4g} d sqrt(g d), phi_b = {:.3f}, bed surface at {:.2f} d{}\n",
                  w.density_ratio, w.reynolds, w.u_star, w.shields(), w.rho_f(), w.nu(), bed_.phi_b, bed_.surface,
@@ -201,7 +206,7 @@ class Driver {
                                    cfg_.wind.spin_up_time)
                      : "");
     }
-    out_ = std::make_unique<RunOutput>(res_.run_file, toml_, columns());
+    if (root_) out_ = std::make_unique<RunOutput>(res_.run_file, toml_, columns());
     make_analyzers();
     follow_reorders();
     checker_.emplace(cfg_, *sim_);
@@ -219,13 +224,15 @@ class Driver {
     probe.x.assign(probe.radius.size(), 0);  // size() counts x
     const SimParams params = make_sim_params(cfg_, probe);
     const WindSettings wind = wind_settings(cfg_.wind);
-    sim_ = std::make_unique<Simulation>(simulation, params, cfg_.wind.enabled ? &wind : nullptr);
-    tracked_ = track_indices(cfg_, sim_->grains());
+    grain_count_ = probe.size();
+    sim_ = std::make_unique<Simulation>(simulation, params, cfg_.wind.enabled ? &wind : nullptr, domain_);
+    gather();
+    if (root_) tracked_ = track_indices(cfg_, view_grains());
     const StateIn parts = root.group("parts");
     const StateIn driver = parts.group("driver");
     bed_.phi_b = driver.get_real("phi_b");
     bed_.surface = driver.get_real("bed_surface");
-    out_ = std::make_unique<RunOutput>(res_.run_file, toml_, columns(), root.group("run_output"));
+    if (root_) out_ = std::make_unique<RunOutput>(res_.run_file, toml_, columns(), root.group("run_output"));
     make_analyzers();
     for (const StatePart& p : state_parts()) p.load(parts.group(p.name));
     sim_->restore_collisions(simulation);  // after the recorders' constructors, which may clear the log
@@ -253,25 +260,29 @@ class Driver {
   void begin(const RunHooks& hooks, bool resumed) {
     const real dt = sim_->params().dt;
     const std::uint64_t nsteps = steps_total();
-    const std::size_t n_grains = sim_->grains().size();
-    if (resumed)
-      fmt::print(stderr, "[resume] {} grains, dt = {:.4g} sqrt(d/g), from t = {:.6g} (step {}) to t = {} ({} steps)\n",
-                 n_grains, dt, sim_->time(), sim_->step_count(), cfg_.time.duration, nsteps);
+    const std::size_t n_grains = grain_count_;
+    const std::string ranks = domain_ ? fmt::format(" on {} ranks", domain_->ranks()) : "";
+    if (!root_) {
+    } else if (resumed)
+      fmt::print(stderr, "[resume] {} grains{}, dt = {:.4g} sqrt(d/g), from t = {:.6g} (step {}) to t = {} ({} steps)\n",
+                 n_grains, ranks, dt, sim_->time(), sim_->step_count(), cfg_.time.duration, nsteps);
     else
-      fmt::print(stderr, "[run] {} grains, dt = {:.4g} sqrt(d/g), {} steps to t = {}\n", n_grains, dt, nsteps,
+      fmt::print(stderr, "[run] {} grains{}, dt = {:.4g} sqrt(d/g), {} steps to t = {}\n", n_grains, ranks, dt, nsteps,
                  cfg_.time.duration);
-    if (cfg_.neighbor.skin_max > cfg_.neighbor.skin && sim_->params().skin_max < cfg_.neighbor.skin_max)
+    if (root_ && cfg_.neighbor.skin_max > cfg_.neighbor.skin && sim_->params().skin_max < cfg_.neighbor.skin_max)
       fmt::print(stderr,
                  "[run] neighbor.skin_max = {} d narrowed to {:.4g} d: the cell grid needs 3 columns of (largest "
                  "grain + skin) in domain.lx = {}\n",
                  cfg_.neighbor.skin_max, sim_->params().skin_max, cfg_.domain.lx);
-    meter_.emplace("run", hooks.progress_lines ? cfg_.output.progress_interval : 0);
+    meter_.emplace("run", hooks.progress_lines && root_ ? cfg_.output.progress_interval : 0);
     t0_ = Clock::now();
     last_wall_checkpoint_ = t0_;
     sim_->time_phases(true);  // (~0.1 us a step: the phase shares of the end-of-run line)
     meter_->update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains);
     if (!resumed) {
-      analyze();
+      // (several ranks: what the analysis needs is gathered, the same on every rank at t = 0)
+      if (domain_) recorded_outputs(kView | kSeries);
+      else analyze(local_view());
       // The first checkpoint, at t = 0 (the time trigger advances past it).
       if (checkpoints_trigger_.due(sim_->time()) || cfg_.output.checkpoint_wall_interval > 0) checkpoint();
     }
@@ -281,37 +292,51 @@ class Driver {
   // signal that stopped it (0: none).
   int advance(std::uint64_t target, const RunHooks& hooks) {
     target = std::min(target, steps_total());
-    const std::size_t n_grains = sim_->grains().size();
+    const std::size_t n_grains = grain_count_;
     const StopSignals signals;
     try {
-      while (sim_->step_count() < target && StopSignals::received() == 0) {
+      bool agreed_stop = false;  // (several ranks: a rank was signalled, said after each step)
+      while (sim_->step_count() < target && !(domain_ ? agreed_stop : StopSignals::received() != 0)) {
         step();
         if (hooks.after_step) hooks.after_step(*sim_);
         checker_->after_step(*sim_);
-        analyze();
+        if (domain_) {
+          agreed_stop = ranks_after_step();
+          continue;
+        }
+        analyze(local_view());
         if (meter_->due()) meter_->update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains, false, wind_note());
         if (checkpoint_due()) checkpoint();
       }
     } catch (const NumericalFault& e) {
-      if (last_checkpoint_step_ == UINT64_MAX)
-        throw NumericalFault(fmt::format("{} The run stopped before its first checkpoint "
-                                         "(output.checkpoint_interval and checkpoint_wall_interval are 0).", e.what()));
-      throw NumericalFault(fmt::format("{} The run stopped; its last checkpoint, at t = {:.6g} (step {}), is kept in {}",
-                                       e.what(), last_checkpoint_time_, last_checkpoint_step_,
-                                       (fs::path(dir_) / kCheckpointName).string()));
+      const std::string message =
+          last_checkpoint_step_ == UINT64_MAX
+              ? fmt::format("{} The run stopped before its first checkpoint (output.checkpoint_interval and "
+                            "checkpoint_wall_interval are 0).", e.what())
+              : fmt::format("{} The run stopped; its last checkpoint, at t = {:.6g} (step {}), is kept in {}", e.what(),
+                            last_checkpoint_time_, last_checkpoint_step_, (fs::path(dir_) / kCheckpointName).string());
+      // Several ranks: the others cannot see the fault and would wait for this rank for ever.
+      if (domain_) stop_all_ranks(message);
+      throw NumericalFault(message);
     }
-    res_.stopped_by_signal = StopSignals::received();
+    if (domain_) res_.stopped_by_signal = static_cast<int>(domain_->max(static_cast<real>(StopSignals::received())));
+    else res_.stopped_by_signal = StopSignals::received();
     return res_.stopped_by_signal;
   }
 
   // After the last step (or a stop signal): the final checkpoint and, at the run's end, the
   // end-of-run output; the result with its closing lines.
   RunResult finish() {
-    const std::size_t n_grains = sim_->grains().size();
+    const std::size_t n_grains = grain_count_;
     // The state at the end (or at the signal) is checkpointed before the end-of-run output, so a
     // resumed run with a longer time.duration cuts that output off and writes it at its own end.
     if (last_checkpoint_step_ != sim_->step_count()) checkpoint();
+    const real max_overlap = domain_ ? domain_->max(checker_->max_overlap_seen()) : checker_->max_overlap_seen();
+    res_.steps = sim_->step_count();
+    res_.sim_time = sim_->time();
+    res_.max_overlap = max_overlap;
     if (res_.stopped_by_signal || sim_->step_count() < steps_total()) {
+      if (!root_) return res_;
       out_->sync();
       if (res_.stopped_by_signal)
         fmt::print(stderr, "[run] stopped by {} at t = {:.6g} (step {})\n", signal_name(res_.stopped_by_signal),
@@ -320,18 +345,19 @@ class Driver {
         fmt::print(stderr, "[run] stopped at t = {:.6g} (step {}), before time.duration = {}\n", sim_->time(),
                    sim_->step_count(), cfg_.time.duration);
     } else {
+      gather();
+      const ContactSprings springs = sim_->gathered_springs();
+      if (!root_) return res_;
       meter_->update(sim_->time(), cfg_.time.duration, sim_->step_count(), n_grains, true, wind_note());
       if (cfg_.output.snapshot_interval > 0 && last_snapshot_step_ != sim_->step_count())
-        out_->write_snapshot(sim_->step_count(), sim_->time(), sim_->grains());
-      finish_analyzers(t0_);
+        out_->write_snapshot(sim_->step_count(), sim_->time(), view_grains());
+      finish_analyzers(t0_, springs);
       out_->sync();
     }
-    res_.steps = sim_->step_count();
-    res_.sim_time = sim_->time();
     res_.wall_seconds = std::chrono::duration<double>(Clock::now() - t0_).count();
-    res_.max_overlap = checker_->max_overlap_seen();
+    // (several ranks: the largest overlap over the ranks, at the time rank 0 saw its own largest)
     fmt::print(stderr, "[run] largest overlap {:.4g} d (at t = {:.6g}; checks.max_overlap = {} d); {} checkpoints in "
-               "{:.3g} s\n", checker_->max_overlap_seen(), checker_->max_overlap_time(), cfg_.checks.max_overlap,
+               "{:.3g} s\n", max_overlap, checker_->max_overlap_time(), cfg_.checks.max_overlap,
                res_.checkpoints, res_.checkpoint_seconds);
     const PhaseTimes& ph = sim_->phase_times();
     if (ph.total() > 0 && res_.wall_seconds > 0) {
@@ -371,7 +397,7 @@ class Driver {
                                                  static_cast<double>(std::max<std::size_t>(1, sim_->grains().count_free())));
     const Wind* w = sim_->wind();
     if (!w) return held;
-    const real q = sediment_flux(sim_->grains(), cfg_.domain.lx, w->phi_b());
+    const real q = sediment_flux(view_grains(), cfg_.domain.lx, w->phi_b());
     const real settled = std::max(cfg_.wind.spin_up_time, cfg_.wind.ramp_time) + 50;
     max_q_ = std::max(max_q_, std::fabs(q));
     if (!warned_no_transport_ && max_q_ < 0.02 && sim_->time() - w->time_on() >= settled) {
@@ -397,6 +423,7 @@ class Driver {
 
   // What keeps per-grain data by index follows the simulation's re-sorts (neighbor.sort_every).
   void follow_reorders() {
+    if (domain_) return;  // (the analyzers see the grains in id order: RunView)
     sim_->on_reorder([this](std::span<const std::uint32_t> order) {
       if (!tracked_.empty()) tracked_ = track_indices(cfg_, sim_->grains());
       for (const auto& a : analyzers_) a->reorder(order);
@@ -405,23 +432,30 @@ class Driver {
 
   // The analyzers of this run, in the order they record and finish. A new diagnostic is one more
   // line here (run/analyzer.hpp).
+  // Several ranks: they live on rank 0 only.
   void make_analyzers() {
+    const bool transport = cfg_.wind.enabled && cfg_.diagnostics.enabled;
+    if (transport) {  // (the diagnostics' collision log, on every rank)
+      sim_->log_collisions(cfg_.diagnostics.collision_speed);
+      sim_->clear_collisions();
+    }
+    if (!root_) return;
     if (!tracked_.empty()) out_->set_tracks(cfg_.output.track);
-    if (cfg_.wind.enabled) analyzers_.push_back(std::make_unique<WindRecorder>(cfg_, *sim_, *out_));
+    if (cfg_.wind.enabled) analyzers_.push_back(std::make_unique<WindRecorder>(cfg_, *sim_->wind(), *out_));
     if (cfg_.wind.enabled && cfg_.wind.bed_following) analyzers_.push_back(std::make_unique<BedRecorder>(cfg_, *out_));
-    if (cfg_.wind.enabled && cfg_.diagnostics.enabled) {
+    if (transport) {
       const auto steps = static_cast<std::uint64_t>(std::llround(cfg_.time.duration / sim_->params().dt));
       analyzers_.push_back(
-          std::make_unique<TransportRecorder>(cfg_, *sim_, *out_, bed_.surface, steps / cfg_.diagnostics.every));
+          std::make_unique<TransportRecorder>(cfg_, view(), *out_, bed_.surface, steps / cfg_.diagnostics.every));
     }
   }
 
   // The end-of-run analyses: the final state as a bed file (a later run can start from it, in
   // transport: `ripples threshold --spin-up`), then each analyzer's summaries (the bed's fits, the
   // transport summary DIR/summary.toml, which marks a finished run for `ripples sweep`).
-  void finish_analyzers(Clock::time_point t0) {
-    save_bed((fs::path(dir_) / "final_bed.h5").string(), sim_->grains(),
-             {cfg_.domain.lx, cfg_.domain.height, floor_name(cfg_.domain.floor)}, sim_->springs());
+  void finish_analyzers(Clock::time_point t0, const ContactSprings& springs) {
+    save_bed((fs::path(dir_) / "final_bed.h5").string(), view_grains(),
+             {cfg_.domain.lx, cfg_.domain.height, floor_name(cfg_.domain.floor)}, springs);
     const RunEnd end{dir_, std::chrono::duration<double>(Clock::now() - t0).count()};
     for (const auto& a : analyzers_) a->end_of_run(end);
   }
@@ -474,59 +508,145 @@ class Driver {
     }
   }
 
-  void analyze() {
-    Simulation& sim = *sim_;
-    const real t = sim.time();
+  // One rank: the simulation's own grains and collision log.
+  RunView local_view() {
+    return {sim_->grains(), sim_->time(), sim_->step_count(), sim_->wind(), sim_->collisions(),
+            [this] { sim_->clear_collisions(); }};
+  }
+  // What the analyzers see (several ranks: what gather() brought to rank 0).
+  RunView view() {
+    if (!domain_) return local_view();
+    return {*gathered_, sim_->time(), sim_->step_count(), sim_->wind(), gathered_collisions_,
+            [this] { gathered_collisions_[0].clear(); }};
+  }
+  const Grains& view_grains() const { return domain_ ? *gathered_ : sim_->grains(); }
+
+  // Several ranks, a collective: every grain on rank 0 (in id order) and, with collisions, the
+  // collision logs of every rank, which are then cleared: they are gathered only at the steps at
+  // which the diagnostics take them (so that a checkpoint never falls between the two).
+  void gather(bool collisions = false) {
+    if (!domain_) return;
+    gathered_ = sim_->gathered_grains();
+    if (root_ && gathered_->size() != grain_count_)
+      throw NumericalFault(fmt::format("numerical fault at t = {:.6g} sqrt(d/g), step {}: the ranks hold {} grains, the "
+                                       "run has {}. Likely cause: a bug; please report it with the configuration",
+                                       sim_->time(), sim_->step_count(), gathered_->size(), grain_count_));
+    if (!collisions) return;
+    const std::vector<real> logged = sim_->gathered_collisions();
+    sim_->clear_collisions();
+    gathered_collisions_[0].insert(gathered_collisions_[0].end(), logged.begin(), logged.end());
+  }
+
+  // Several ranks: what rank 0 needs gathered after this step (the others follow its word).
+  enum Need : unsigned { kView = 1, kSeries = 2, kCollisions = 4, kProgress = 8, kCheckpoint = 16 };
+  unsigned needs() const {
+    const real t = sim_->time();
+    const std::uint64_t step = sim_->step_count();
+    unsigned need = 0;
+    if (series_.pending(t)) need |= kSeries | kView;
+    if (snaps_.pending(t) || (!tracked_.empty() && tracks_.pending(t))) need |= kView;
+    for (const auto& a : analyzers_)
+      if (a->due(step, t)) need |= kView | (a->uses_collisions() ? kCollisions : 0u);
+    if (meter_->due()) need |= kProgress | kView;
+    if (checkpoints_trigger_.pending(t) || wall_checkpoint_due()) need |= kCheckpoint;
+    return need;
+  }
+
+  // Several ranks, after each step: rank 0 says what it needs and every rank whether it was
+  // signalled (one collective a step when nothing is due); every rank takes part in the gathers
+  // and the checkpoint, rank 0 records. Returns whether a rank was signalled.
+  bool ranks_after_step() {
+    real word[2] = {static_cast<real>(root_ ? needs() : 0u), static_cast<real>(StopSignals::received() != 0)};
+    domain_->sum(word);  // (small integers: exact)
+    const auto need = static_cast<unsigned>(word[0]);
+    recorded_outputs(need);
+    if (need & kCheckpoint) {
+      checkpoints_trigger_.due(sim_->time());  // (rank 0's trigger; the others' are not used)
+      checkpoint();
+    }
+    return word[1] > 0;
+  }
+  void recorded_outputs(unsigned need) {
+    if (need & kView) gather((need & kCollisions) != 0);
+    SeriesInputs series;
+    if (need & kSeries) series = {sim_->energy(), sim_->gathered_contacts()};
+    if (!root_) return;
+    analyze(view(), &series);
+    if (need & kProgress)
+      meter_->update(sim_->time(), cfg_.time.duration, sim_->step_count(), grain_count_, false, wind_note());
+  }
+
+  // A fault on this rank: the message, and every rank stopped (the CLI's exit code of a fault).
+  [[noreturn]] void stop_all_ranks(const std::string& message) const {
+    fmt::print(stderr, "ripples: error (rank {} of {}): {}\n", domain_->rank(), domain_->ranks(), message);
+    std::fflush(stderr);
+    abort_all(3);
+  }
+
+  // The energies and contacts of a time-series row, when several ranks gathered them before.
+  struct SeriesInputs {
+    Energy energy;
+    ContactStats contacts;
+  };
+  void analyze(const RunView& v, const SeriesInputs* series = nullptr) {
+    const real t = v.time;
     if (series_.due(t)) {
-      const Energy e = sim.energy();
-      std::vector<real> row = {t, static_cast<real>(sim.step_count()), e.kinetic, e.potential, e.elastic,
-                               static_cast<real>(sim.last_contacts().contacts), sim.last_contacts().max_overlap};
-      if (const Wind* w = sim.wind()) {
-        row.push_back(sediment_flux(sim.grains(), cfg_.domain.lx, w->phi_b()));
+      const Energy e = series ? series->energy : sim_->energy();
+      const ContactStats& c = series ? series->contacts : sim_->last_contacts();
+      std::vector<real> row = {t, static_cast<real>(v.step), e.kinetic, e.potential, e.elastic,
+                               static_cast<real>(c.contacts), c.max_overlap};
+      if (const Wind* w = v.wind) {
+        row.push_back(sediment_flux(v.grains, cfg_.domain.lx, w->phi_b()));
         row.push_back(w->current_u_star());
       }
       out_->append_row(row);
     }
     if (snaps_.due(t)) {
-      out_->write_snapshot(sim.step_count(), t, sim.grains());
+      out_->write_snapshot(v.step, t, v.grains);
       out_->flush();
-      last_snapshot_step_ = sim.step_count();
+      last_snapshot_step_ = v.step;
     }
-    if (!tracked_.empty() && tracks_.due(t)) out_->append_track_sample(t, sim.grains(), tracked_);
-    for (const auto& a : analyzers_) a->after_step(sim);
+    if (!tracked_.empty() && tracks_.due(t)) out_->append_track_sample(t, v.grains, tracked_);
+    for (const auto& a : analyzers_) a->after_step(v);
   }
 
-  bool checkpoint_due() {
-    const bool by_time = checkpoints_trigger_.due(sim_->time());
-    if (by_time) return true;
+  bool wall_checkpoint_due() const {
     if (cfg_.output.checkpoint_wall_interval <= 0) return false;
     return std::chrono::duration<double>(Clock::now() - last_wall_checkpoint_).count() >=
            cfg_.output.checkpoint_wall_interval;
   }
+  bool checkpoint_due() { return checkpoints_trigger_.due(sim_->time()) || wall_checkpoint_due(); }
 
   // run.h5 on disk first (so that it holds at least the rows the checkpoint counts), then the
   // checkpoint through a temporary file and a rename. Never with a fault in the state.
+  // Several ranks: a collective; rank 0 writes the file, the others take part in the simulation's
+  // gathers (Simulation::save_state).
   void checkpoint() {
     const auto w0 = Clock::now();
     checker_->scan(*sim_);
-    out_->sync();
     const std::string path = (fs::path(dir_) / kCheckpointName).string();
-    CheckpointWriter writer(path);
-    StateOut root = writer.root();
+    std::optional<CheckpointWriter> writer;
+    if (root_) {
+      out_->sync();
+      writer.emplace(path);
+    }
+    StateOut root = root_ ? writer->root() : StateOut::discard();
     root.put("time", sim_->time());
     root.put("step", sim_->step_count());
     root.put("threads", static_cast<std::uint64_t>(thread_count()));
     root.put("config", toml_);
     StateOut simulation = root.group("simulation");
     sim_->save_state(simulation);
-    StateOut run_output = root.group("run_output");
-    out_->save_state(run_output);
-    StateOut parts = root.group("parts");
-    for (const StatePart& p : state_parts()) {
-      StateOut g = parts.group(p.name);
-      p.save(g);
+    if (root_) {
+      StateOut run_output = root.group("run_output");
+      out_->save_state(run_output);
+      StateOut parts = root.group("parts");
+      for (const StatePart& p : state_parts()) {
+        StateOut g = parts.group(p.name);
+        p.save(g);
+      }
+      writer->commit();
     }
-    writer.commit();
     last_checkpoint_step_ = sim_->step_count();
     last_checkpoint_time_ = sim_->time();
     last_wall_checkpoint_ = Clock::now();
@@ -537,6 +657,13 @@ class Driver {
 
   const Config& cfg_;
   std::string dir_, toml_;
+  // Several ranks (null on one): the engine's domain. Rank 0 (root_) holds the outputs and the
+  // analyzers; gathered_ is the run's every grain there, gathered_collisions_ the diagnostics' log.
+  std::shared_ptr<Domain> domain_;
+  bool root_ = true;
+  std::optional<Grains> gathered_;
+  std::vector<std::vector<real>> gathered_collisions_{1};
+  std::size_t grain_count_ = 0;  // of the whole run
   std::optional<ProgressMeter> meter_;
   Clock::time_point t0_;
   RunResult res_;
@@ -593,20 +720,28 @@ struct RunSession::Impl {
 RunSession::RunSession(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 RunSession::~RunSession() = default;
 
+// Several ranks: every rank builds the same bed (a poured bed settles on each); rank 0 writes the
+// files, and a failure there stops every rank (the CLI's abort_all).
 std::unique_ptr<RunSession> RunSession::start(const Config& cfg, const RunHooks& hooks) {
   const std::string dir = cfg.output.dir;
-  ensure_writable_dir(dir);
-  // A checkpoint of an earlier run in this folder must never be resumed with this run's files.
-  std::error_code ec;
-  fs::remove(fs::path(dir) / kCheckpointName, ec);
-  if (ec) throw IoError(fmt::format("cannot remove the old checkpoint {}/{}: {}", dir, kCheckpointName, ec.message()));
+  const bool root = world_rank() == 0;
   const std::string toml = to_toml(cfg);
-  write_text_file(fs::path(dir) / "config.toml", toml);
-  Bed bed = build_initial(cfg, hooks);
+  if (root) {
+    ensure_writable_dir(dir);
+    // A checkpoint of an earlier run in this folder must never be resumed with this run's files.
+    std::error_code ec;
+    fs::remove(fs::path(dir) / kCheckpointName, ec);
+    if (ec) throw IoError(fmt::format("cannot remove the old checkpoint {}/{}: {}", dir, kCheckpointName, ec.message()));
+    write_text_file(fs::path(dir) / "config.toml", toml);
+  }
+  RunHooks settle_hooks = hooks;
+  settle_hooks.progress_lines = hooks.progress_lines && root;
+  Bed bed = build_initial(cfg, settle_hooks);
   choose_time_step(cfg, bed.grains);  // a given time.dt checked against these grains' contact time
   auto impl = std::make_unique<Impl>(cfg, dir, toml, hooks);
-  save_bed((fs::path(dir) / "bed.h5").string(), bed.grains,
-           {cfg.domain.lx, cfg.domain.height, floor_name(cfg.domain.floor)}, bed.springs);
+  if (root)
+    save_bed((fs::path(dir) / "bed.h5").string(), bed.grains,
+             {cfg.domain.lx, cfg.domain.height, floor_name(cfg.domain.floor)}, bed.springs);
   impl->driver.start(std::move(bed));
   impl->driver.begin(hooks, false);
   return std::unique_ptr<RunSession>(new RunSession(std::move(impl)));
@@ -701,16 +836,17 @@ std::unique_ptr<RunSession> RunSession::resume(const std::string& dir, std::opti
   const CheckpointReader& reader = *in.reader;
   const StateIn root = reader.root();
   const std::uint64_t threads = root.get_uint("threads");
-  if (reader.written_by() != fmt::format("{} ({})", version, git_hash))
+  const bool first_rank = world_rank() == 0;
+  if (first_rank && reader.written_by() != fmt::format("{} ({})", version, git_hash))
     fmt::print(stderr, "[resume] warning: the checkpoint was written by ripples {}, this is ripples {} ({}): the "
                "continuation may differ from an uninterrupted run in the last bits\n", reader.written_by(), version,
                git_hash);
-  if (static_cast<int>(threads) != thread_count() && root.group("simulation").get_uint("grain_count") >= 
+  if (first_rank && static_cast<int>(threads) != thread_count() && root.group("simulation").get_uint("grain_count") >=
       static_cast<std::uint64_t>(kParallelMinGrains))
     fmt::print(stderr, "[resume] warning: the checkpoint was written with {} threads, this process has {}: the "
                "continuation is valid but not bit for bit the uninterrupted run\n", threads, thread_count());
   const std::string toml = to_toml(cfg);  // output.dir as the run wrote it: run.h5 keeps its /config
-  if (duration) write_text_file(folder / "config.toml", toml);
+  if (duration && first_rank) write_text_file(folder / "config.toml", toml);
   auto impl = std::make_unique<Impl>(cfg, dir, toml, hooks);
   impl->driver.resume(root);
   impl->driver.begin(hooks, true);

@@ -394,16 +394,14 @@ std::string summary_toml(const TransportSummary& s) {
   return toml_text(t, "Steady-state transport of this run (ripples, docs/transport.md): value and standard error.");
 }
 
-TransportRecorder::TransportRecorder(const Config& cfg, Simulation& sim, RunOutput& out, real bed_surface,
+TransportRecorder::TransportRecorder(const Config& cfg, const RunView& run, RunOutput& out, real bed_surface,
                                      std::uint64_t expected_samples)
     : cfg_(cfg),
       out_(out),
-      diag_(make_diagnostics_params(cfg, sim.wind()->phi_b(), bed_surface), sim.grains()),
+      diag_(make_diagnostics_params(cfg, run.wind->phi_b(), bed_surface), run.grains),
       every_(cfg.diagnostics.every),
-      t_last_(sim.time()),
-      block_start_(sim.time()) {
-  sim.log_collisions(cfg.diagnostics.collision_speed);
-  sim.clear_collisions();
+      t_last_(run.time),
+      block_start_(run.time) {
   const TransportDiagnosticsParams& p = diag_.params();
   std::vector<real> z(diag_.profile_bins()), levels(p.levels);
   for (std::size_t k = 0; k < z.size(); ++k) z[k] = (static_cast<real>(k) + real(0.5)) * p.dz;
@@ -421,13 +419,13 @@ TransportRecorder::TransportRecorder(const Config& cfg, Simulation& sim, RunOutp
   q_series_.reserve(expected_samples + 1);
 }
 
-void TransportRecorder::record(Simulation& sim) {
-  if (sim.step_count() % every_ != 0) return;
+void TransportRecorder::record(const RunView& run) {
+  if (!due_at_step(run.step)) return;
   const auto t0 = std::chrono::steady_clock::now();
-  const real t = sim.time();
-  for (const auto& c : sim.collisions()) diag_.add_collisions(c);
-  sim.clear_collisions();
-  const real q = diag_.sample(sim.grains(), t - t_last_);
+  const real t = run.time;
+  for (const auto& c : run.collisions) diag_.add_collisions(c);
+  run.clear_collisions();
+  const real q = diag_.sample(run.grains, t - t_last_);
   t_last_ = t;
   q_time_.push_back(t);
   q_series_.push_back(q);

@@ -112,8 +112,9 @@ TransportDiagnosticsParams make_diagnostics_params(const Config& cfg, real phi_b
 // blocks of diagnostics.block_time, and at the end their steady-state summary.
 class TransportRecorder final : public Analyzer {
  public:
-  // bed_surface: the initial bed surface [d], the origin of the hop levels.
-  TransportRecorder(const Config& cfg, Simulation& sim, RunOutput& out, real bed_surface,
+  // bed_surface: the initial bed surface [d], the origin of the hop levels. The run's collision
+  // log must be on (Simulation::log_collisions(diagnostics.collision_speed)) and cleared.
+  TransportRecorder(const Config& cfg, const RunView& run, RunOutput& out, real bed_surface,
                     std::uint64_t expected_samples = 0);
   const char* name() const override { return "transport_recorder"; }
   // The simulation re-sorted its grains (Simulation::on_reorder).
@@ -125,10 +126,12 @@ class TransportRecorder final : public Analyzer {
   void end_of_run(const RunEnd& end) override;
   // Wall time spent in record so far [s] (the cost of the diagnostics).
   double seconds() const { return seconds_; }
+  bool uses_collisions() const override { return true; }
 
  protected:
   // Every step: samples every diagnostics.every steps, closes blocks.
-  void record(Simulation& sim) override;
+  void record(const RunView& run) override;
+  bool due_at_step(std::uint64_t step) const override { return step % every_ == 0; }
   // Checkpoint: the diagnostics' state, the blocks so far and the q_s samples.
   void save_state(StateOut& s) const override;
   void load_state(const StateIn& s) override;

@@ -13,9 +13,8 @@ const char* const kNames[] = {"u", "l", "tau_p", "tau_f", "phi"};
 constexpr real kPhiExtent = 100;  // [d] height of the volume fraction profile
 }
 
-WindRecorder::WindRecorder(const Config& cfg, const Simulation& sim, RunOutput& out) 
+WindRecorder::WindRecorder(const Config& cfg, const Wind& w, RunOutput& out)
     : Analyzer(cfg.output.profile_interval), cfg_(cfg), out_(out) {
-  const Wind& w = *sim.wind();
   const WindParams& p = w.params();
   out.write_attribute("density_ratio", p.density_ratio);
   out.write_attribute("reynolds", p.reynolds);
@@ -46,10 +45,10 @@ WindRecorder::WindRecorder(const Config& cfg, const Simulation& sim, RunOutput& 
            std::vector<real>(nb, 0)};
 }
 
-void WindRecorder::volume_fraction(const Simulation& sim) {
+void WindRecorder::volume_fraction(const RunView& run) {
   // Exact slab volumes of each sphere, in the bed-following coordinate z - Z(x).
-  const Grains& g = sim.grains();
-  const std::vector<real>& bed = sim.wind()->bed_elevation();
+  const Grains& g = run.grains;
+  const std::vector<real>& bed = run.wind->bed_elevation();
   std::fill(phi_.begin(), phi_.end(), 0);
   accumulate_volume_fraction(
       g, cfg_.domain.lx, phi_dz_, true,
@@ -57,10 +56,10 @@ void WindRecorder::volume_fraction(const Simulation& sim) {
       phi_);
 }
 
-void WindRecorder::sample(const Simulation& sim) {
-  const Wind& w = *sim.wind();
-  const real t = sim.time();
-  volume_fraction(sim);
+void WindRecorder::sample(const RunView& run) {
+  const Wind& w = *run.wind;
+  const real t = run.time;
+  volume_fraction(run);
   out_.append_value("/profiles/time", t);
   const std::vector<real>* rows[] = {&w.u(), &w.l(), &w.tau_p(), &w.tau_f(), &phi_};
   for (int k = 0; k < 5; ++k) out_.append_array_row(std::string("/profiles/") + kNames[k], *rows[k]);

@@ -26,21 +26,21 @@ class WindRecorder final : public Analyzer {
  public:
   // In a resumed run it is constructed the same way: the arrays and attributes it writes exist
   // and RunOutput checks them instead (run_output.hpp).
-  WindRecorder(const Config& cfg, const Simulation& sim, RunOutput& out);
+  WindRecorder(const Config& cfg, const Wind& wind, RunOutput& out);
   const char* name() const override { return "wind_recorder"; }
-  void sample(const Simulation& sim);  // one row of every profile, and the running means
+  void sample(const RunView& run);  // one row of every profile, and the running means
   void finish();                        // writes the means
   void end_of_run(const RunEnd&) override { finish(); }
 
  protected:
-  void record(Simulation& sim) override { sample(sim); }
+  void record(const RunView& run) override { sample(run); }
   // The sums of the time-averaged profiles and their sample count (checkpoint part
   // "wind_recorder"; the pattern for every recorder, see io/checkpoint.hpp).
   void save_state(StateOut& state) const override;
   void load_state(const StateIn& state) override;
 
  private:
-  void volume_fraction(const Simulation& sim);
+  void volume_fraction(const RunView& run);
 
   const Config& cfg_;
   RunOutput& out_;
