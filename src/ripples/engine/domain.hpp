@@ -53,6 +53,8 @@ class Domain {
   virtual void sum(std::span<real> v) = 0;  // in place, the same bits on every rank
   // Every rank's owned grains, sorted by id (on every rank).
   virtual Grains gather(const Grains& g) const = 0;
+  // The same on rank 0 only (no grains on the others), in one message a rank.
+  virtual Grains gather_grains_to_root(const Grains& g) const = 0;
   // Every rank's values, concatenated in rank order, on rank 0 (empty on the others).
   virtual std::vector<real> gather_to_root(std::span<const real> v) const = 0;
   virtual std::vector<std::uint64_t> gather_to_root(std::span<const std::uint64_t> v) const = 0;
@@ -68,6 +70,8 @@ class Domain {
   virtual Used import_state(std::span<const std::uint64_t> counts, std::span<const real> values) = 0;
   virtual int rank() const = 0;
   virtual int ranks() const = 0;
+  // Wall time this rank has spent in the exchanges and the collectives so far [s].
+  virtual double communication_seconds() const = 0;
 };
 
 }  // namespace ripples

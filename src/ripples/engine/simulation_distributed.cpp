@@ -107,7 +107,7 @@ ContactSprings Simulation::gathered_pair_springs() const {
 
 Grains Simulation::gathered_grains() const {
   if (!domain_) return g_;
-  return ByIdOnRoot(*domain_, g_).grains(g_);
+  return domain_->gather_grains_to_root(g_);
 }
 
 ContactSprings Simulation::gathered_springs() const {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <climits>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -339,29 +340,47 @@ void SlabDomain::sum(std::span<real> v) {
   traffic_.collective_seconds += seconds_since(t0);
 }
 
-Grains SlabDomain::gather(const Grains& g) const {
+Grains SlabDomain::gathered(const Grains& g, bool everywhere) const {
   std::vector<double> mine;
+  mine.reserve(g.owned() * kFields);
   const std::vector<real> no_wall(g.owned(), 0);
   for (std::size_t i = 0; i < g.owned(); ++i) pack(g, no_wall, i, mine);
   const int count = mpi_count(mine.size());
   std::vector<int> counts(static_cast<std::size_t>(size_)), offsets(static_cast<std::size_t>(size_), 0);
-  MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
-  for (int r = 1; r < size_; ++r)
-    offsets[static_cast<std::size_t>(r)] = mpi_count(static_cast<std::size_t>(offsets[static_cast<std::size_t>(r) - 1]) +
-                                              static_cast<std::size_t>(counts[static_cast<std::size_t>(r) - 1]));
-  std::vector<double> all(static_cast<std::size_t>(offsets.back()) + static_cast<std::size_t>(counts.back()));
-  MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm_);
-  Grains out;
-  std::vector<real> wall;
-  const std::size_t n = all.size() / kFields;
-  std::vector<std::uint32_t> order(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    append(out, wall, all.data() + k * kFields);
-    order[k] = static_cast<std::uint32_t>(k);
+  if (everywhere) MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
+  else MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
+  std::vector<double> all;
+  if (everywhere || rank_ == 0) {
+    for (int r = 1; r < size_; ++r)
+      offsets[static_cast<std::size_t>(r)] = mpi_count(static_cast<std::size_t>(offsets[static_cast<std::size_t>(r) - 1]) +
+                                                static_cast<std::size_t>(counts[static_cast<std::size_t>(r) - 1]));
+    all.resize(static_cast<std::size_t>(offsets.back()) + static_cast<std::size_t>(counts.back()));
   }
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return out.id[a] < out.id[b]; });
-  Grains::Scratch scratch;
-  out.reorder(order, scratch);
+  if (everywhere)
+    MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm_);
+  else
+    MPI_Gatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0, comm_);
+  Grains out;
+  const std::size_t n = all.size() / kFields;
+  // In id order: placed by id when the ids are 0..n-1 (a run's grains), sorted otherwise.
+  std::vector<std::uint32_t> order(n, UINT32_MAX);
+  bool dense = true;
+  for (std::size_t k = 0; k < n && dense; ++k) {
+    const auto id = std::bit_cast<std::uint64_t>(all[k * kFields + kFields - 1]);
+    dense = id < n && order[id] == UINT32_MAX;
+    if (dense) order[id] = static_cast<std::uint32_t>(k);
+  }
+  if (!dense) {
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return std::bit_cast<std::uint64_t>(all[a * kFields + kFields - 1]) <
+             std::bit_cast<std::uint64_t>(all[b * kFields + kFields - 1]);
+    });
+  }
+  out.reserve(n);
+  std::vector<real> wall;
+  wall.reserve(n);
+  for (const std::uint32_t k : order) append(out, wall, all.data() + std::size_t{k} * kFields);
   return out;
 }
 

@@ -40,13 +40,15 @@ class SlabDomain final : public Domain {
   bool any(bool local) override;
   real max(real local) override;
   void sum(std::span<real> v) override;
-  Grains gather(const Grains& g) const override;
+  Grains gather(const Grains& g) const override { return gathered(g, true); }
+  Grains gather_grains_to_root(const Grains& g) const override { return gathered(g, false); }
   std::vector<real> gather_to_root(std::span<const real> v) const override;
   std::vector<std::uint64_t> gather_to_root(std::span<const std::uint64_t> v) const override;
   void export_state(std::vector<std::uint64_t>& counts, std::vector<real>& values) const override;
   Used import_state(std::span<const std::uint64_t> counts, std::span<const real> values) override;
   int rank() const override { return rank_; }
   int ranks() const override { return size_; }
+  double communication_seconds() const override { return traffic_.exchange_seconds + traffic_.collective_seconds; }
 
   // The slab faces: ranks() + 1 values from 0 to lx (empty before the first migrate).
   const std::vector<real>& bounds() const { return bounds_; }
@@ -62,6 +64,7 @@ class SlabDomain final : public Domain {
 
  private:
   int owner_of(real x) const;
+  Grains gathered(const Grains& g, bool everywhere) const;
   void choose_bounds(const Grains& g);
   // Sends to_left and to_right to the neighbours and receives what they sent this way; with
   // known_sizes the receive buffers already have the right sizes (the ghost updates).

@@ -332,6 +332,7 @@ class Driver {
     // resumed run with a longer time.duration cuts that output off and writes it at its own end.
     if (last_checkpoint_step_ != sim_->step_count()) checkpoint();
     const real max_overlap = domain_ ? domain_->max(checker_->max_overlap_seen()) : checker_->max_overlap_seen();
+    const std::string ranks_line = domain_ ? balance_line() : "";
     res_.steps = sim_->step_count();
     res_.sim_time = sim_->time();
     res_.max_overlap = max_overlap;
@@ -368,6 +369,7 @@ class Driver {
                  ph.total(), 100 * ph.total() / res_.wall_seconds, pc(ph.integrate), pc(ph.neighbor), pc(ph.contacts),
                  pc(ph.fluid_forces), pc(ph.fluid), pc(ph.quiescent));
     }
+    if (!ranks_line.empty()) fmt::print(stderr, "{}\n", ranks_line);
     if (const QuiescentBed* q = sim_->quiescent())
       fmt::print(stderr,
                  "[quiescent] {} of {} free grains held at the end ({:.1f} %); since the start {} holds and {} wakes "
@@ -526,7 +528,9 @@ class Driver {
   // which the diagnostics take them (so that a checkpoint never falls between the two).
   void gather(bool collisions = false) {
     if (!domain_) return;
+    const auto t0 = Clock::now();
     gathered_ = sim_->gathered_grains();
+    gather_seconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
     if (root_ && gathered_->size() != grain_count_)
       throw NumericalFault(fmt::format("numerical fault at t = {:.6g} sqrt(d/g), step {}: the ranks hold {} grains, the "
                                        "run has {}. Likely cause: a bug; please report it with the configuration",
@@ -581,6 +585,27 @@ class Driver {
     fmt::print(stderr, "ripples: error (rank {} of {}): {}\n", domain_->rank(), domain_->ranks(), message);
     std::fflush(stderr);
     abort_all(3);
+  }
+
+  // Several ranks, a collective: the end-of-run line of the grains a rank owns and of the time
+  // the ranks spent communicating (rank 0's; empty on the others).
+  std::string balance_line() const {
+    const std::vector<std::uint64_t> owned = domain_->gather_to_root(std::vector<std::uint64_t>{sim_->grains().owned()});
+    const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
+    const std::vector<real> shares =
+        domain_->gather_to_root(std::vector<real>{domain_->communication_seconds() / wall, gather_seconds_ / wall});
+    if (!root_) return "";
+    const auto [lo, hi] = std::minmax_element(owned.begin(), owned.end());
+    real comm_lo = 1, comm_hi = 0;
+    for (std::size_t r = 0; r < owned.size(); ++r) {
+      comm_lo = std::min(comm_lo, shares[2 * r]);
+      comm_hi = std::max(comm_hi, shares[2 * r]);
+    }
+    const double mean = static_cast<double>(grain_count_) / static_cast<double>(owned.size());
+    return fmt::format("[ranks] {} ranks: {}-{} grains a rank at the end ({:.1f} % above the mean at most); the exchanges "
+                       "and collectives {:.1f}-{:.1f} % of each rank's wall time, the gathers for rank 0's recorders "
+                       "{:.1f} % of rank 0's", owned.size(), *lo, *hi, 100 * (static_cast<double>(*hi) / mean - 1),
+                       100 * comm_lo, 100 * comm_hi, 100 * shares[1]);
   }
 
   // The energies and contacts of a time-series row, when several ranks gathered them before.
@@ -664,6 +689,7 @@ class Driver {
   std::optional<Grains> gathered_;
   std::vector<std::vector<real>> gathered_collisions_{1};
   std::size_t grain_count_ = 0;  // of the whole run
+  double gather_seconds_ = 0;    // in gather()
   std::optional<ProgressMeter> meter_;
   Clock::time_point t0_;
   RunResult res_;
