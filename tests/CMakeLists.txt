@@ -51,6 +51,12 @@ if(RIPPLES_MPI)
     set_tests_properties(mpi.trajectories_skins_np${np} PROPERTIES TIMEOUT 300 LABELS mpi
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   endforeach()
+  foreach(np 2 3 4)
+    add_test(NAME mpi.trajectories_rebalance_np${np}
+             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${np} $<TARGET_FILE:mpi_trajectories> rebalance)
+    set_tests_properties(mpi.trajectories_rebalance_np${np} PROPERTIES TIMEOUT 300 LABELS mpi
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  endforeach()
   add_executable(mpi_failures ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_failures.cpp)
   target_link_libraries(mpi_failures PRIVATE ripples_parallel)
   foreach(np 2 4)

@@ -250,14 +250,16 @@ int main(int argc, char** argv) {
       return 0;
     }
     RunResult r;
+    RunHooks hooks;
+    hooks.several_ranks = true;  // (under mpirun -np N: the run decomposed over the ranks)
     if (*resume) {
-      r = resume_case(resume_dir, resume_duration);
+      r = resume_case(resume_dir, resume_duration, hooks);
     } else {
       Config cfg = load(run_file);
       if (!run_dir.empty()) cfg.output.dir = run_dir;
       if (run_duration) cfg.time.duration = *run_duration;
       validate(cfg);
-      r = run_case(cfg);
+      r = run_case(cfg, hooks);
     }
     if (!first_rank) return r.stopped_by_signal ? 128 + r.stopped_by_signal : 0;
     if (r.stopped_by_signal) {

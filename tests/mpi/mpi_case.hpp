@@ -26,7 +26,9 @@ inline void reverse_order(Grains& g) {
   g.reorder(order, scratch);
 }
 
-inline Case make_case(bool reversed) {
+// drifting_block: a quarter of the grains (from x = 24 d), drifting 3 sqrt(g d) faster along x (a block
+// that moves across the slabs and the seam: the test of rebalancing).
+inline Case make_case(bool reversed, bool drifting_block = false) {
   Case c;
   c.params.box.lx = 48;
   c.params.box.height = 40;
@@ -41,9 +43,10 @@ inline Case make_case(bool reversed) {
     return static_cast<double>(state >> 11) * 0x1.0p-53;
   };
   for (int row = 0; row < 12; ++row)
-    for (int k = 0; k < 40; ++k) {
+    for (int k = 0; k < (drifting_block ? 10 : 40); ++k) {
       const double dia = 0.8 + 0.4 * uniform();
-      g.add(dia, (k + 0.5) * 1.2, 1.8 + 1.3 * row, 1.5 + 0.2 * (uniform() - 0.5), 0.2 * (uniform() - 0.5));
+      g.add(dia, (k + (drifting_block ? 20.5 : 0.5)) * 1.2, 1.8 + 1.3 * row, (drifting_block ? 4.5 : 1.5) + 0.2 * (uniform() - 0.5),
+            0.2 * (uniform() - 0.5));
     }
   for (std::size_t i = 0; i < g.size(); ++i) g.id[i] = i;
   if (reversed) reverse_order(g);

@@ -17,10 +17,16 @@
 // over the ranks. Also checked: two decomposed runs are the same bit for bit, and the contacts and
 // the collision log gathered over the ranks count each pair once, as the serial run does (exact
 // counts: within the round-off horizon no contact is near enough its threshold to flip). With
-// the argument "skins", the same with per-grain skins.
+// the argument "skins", the same with per-grain skins; with "rebalance", a block of grains (a
+// quarter of the case's) drifting at 4.5 sqrt(g d) across the slabs and the seam, which are
+// rebalanced at every neighbour rebuild at which the ranks' counts differ at all (tolerance 0):
+// faces move under grains in contact again and again, and the counts must stay within 10 % of
+// the mean, while a third run without rebalancing must end out of balance by more than 20 % (or
+// the case did not test it).
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,19 +56,28 @@ int main(int argc, char** argv) {
     ok = false;
   };
 
-  Case forward = make_case(false);
-  Case reversed_case = make_case(true);  // the yardstick keeps its reversed order: no re-sort
   // "skins": per-grain skins (neighbor.skin_max = 1 d): the halo is the largest contact range
-  // plus the largest skin.
-  bool skins = false;
-  for (int a = 1; a < argc; ++a) skins |= std::string(argv[a]) == "skins";
+  // plus the largest skin. "rebalance": a block of grains drifting across the slabs.
+  bool skins = false, rebalance = false;
+  for (int a = 1; a < argc; ++a) skins |= std::string(argv[a]) == "skins", rebalance |= std::string(argv[a]) == "rebalance";
+  Case forward = make_case(false, rebalance);
+  Case reversed_case = make_case(true, rebalance);  // the yardstick keeps its reversed order: no re-sort
   for (Case* c : {&forward, &reversed_case})
     if (skins) c->params.skin_max = 1, c->params.skin_time = 0.05;
   forward.params.sort_every = 500;  // the reference and the decomposed runs re-sort, as long runs do
   Simulation serial = start(forward, nullptr);
   Simulation reversed = start(reversed_case, nullptr);
-  Simulation decomposed = start(forward, make_domain());
-  Simulation again = start(forward, make_domain());
+  auto domain = [&] {
+    std::shared_ptr<Domain> d = make_domain();
+    if (auto* slabs = dynamic_cast<SlabDomain*>(d.get()); slabs && rebalance) slabs->set_rebalance_tolerance(0);
+    return d;
+  };
+  Simulation decomposed = start(forward, domain());
+  Simulation again = start(forward, domain());
+  std::shared_ptr<Domain> fixed_slabs = make_domain();
+  if (auto* slabs = dynamic_cast<SlabDomain*>(fixed_slabs.get())) slabs->set_rebalance_tolerance(-1);
+  std::optional<Simulation> unbalanced;
+  if (rebalance && size > 1) unbalanced.emplace(start(forward, fixed_slabs));
   constexpr real kCollisionSpeed = 0.1;  // [sqrt(g d)]: the dropped grains' impacts
   serial.log_collisions(kCollisionSpeed);
   decomposed.log_collisions(kCollisionSpeed);
@@ -71,6 +86,7 @@ int main(int argc, char** argv) {
     reversed.step();
     decomposed.step();
     again.step();
+    if (unbalanced) unbalanced->step();
   }
   const Grains ref = by_id(serial.grains());
   const Grains rev = by_id(reversed.grains());
@@ -111,14 +127,26 @@ int main(int argc, char** argv) {
   if (auto* slabs = dynamic_cast<const SlabDomain*>(decomposed.domain())) traffic = slabs->traffic();
   if (size > 1 && traffic.from_left == 0)
     fail(rank == 0 ? "no grain crossed the periodic seam" : "no grain crossed a slab face", 0);
+  if (size > 1 && rebalance && traffic.rebalances == 0) fail("the slabs were never rebalanced", 0);
+  // The grains a rank owns at the end, against the mean: with rebalancing near 1 (the faces
+  // follow the grains; what is left is the grains' motion since the last rebuild).
+  auto most_owned = [&](const Simulation& sim) {
+    unsigned long long owned = sim.grains().owned(), most = owned;
+    if (size > 1) MPI_Allreduce(&owned, &most, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+    return static_cast<double>(most) * size / static_cast<double>(dec.size());
+  };
+  const double imbalance = most_owned(decomposed);
+  const double without = unbalanced ? most_owned(*unbalanced) : 1;
+  if (size > 1 && rebalance && !(imbalance <= 1.1)) fail("rebalanced, a rank still owns too many grains (max / mean)", imbalance);
+  if (unbalanced && !(without > 1.2)) fail("the case does not unbalance fixed slabs (max / mean)", without);
   int all_ok = ok ? 1 : 0;
   if (size > 1) MPI_Allreduce(MPI_IN_PLACE, &all_ok, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
   if (rank == 0)
-    std::printf("%d ranks%s: %zu grains over %llu steps; largest difference from the serial run %.3g (reversed serial "
+    std::printf("%d ranks%s%s: %zu grains over %llu steps; largest difference from the serial run %.3g (reversed serial "
                 "run %.3g, allowed %.3g); repeat %.3g; energy %.3g relative; %zu collisions, %zu contacts; rank 0: %llu grains in across the seam, %llu "
-                "messages, %llu bytes\n",
-                size, skins ? " (per-grain skins)" : "", dec.size(), static_cast<unsigned long long>(kSteps), diff, yardstick, allowed, repeat, de, collisions, contacts.contacts,
+                "messages, %llu bytes, %llu rebalances; the most grains a rank owns %.3f times the mean (%.3f with fixed slabs)\n",
+                size, skins ? " (per-grain skins)" : "", rebalance ? " (rebalanced)" : "", dec.size(), static_cast<unsigned long long>(kSteps), diff, yardstick, allowed, repeat, de, collisions, contacts.contacts,
                 static_cast<unsigned long long>(traffic.from_left), static_cast<unsigned long long>(traffic.messages),
-                static_cast<unsigned long long>(traffic.bytes));
+                static_cast<unsigned long long>(traffic.bytes), static_cast<unsigned long long>(traffic.rebalances), imbalance, without);
   return all_ok ? 0 : 1;
 }

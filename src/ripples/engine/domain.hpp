@@ -39,6 +39,9 @@ class Domain {
   // pair's own and replaces it.
   virtual void migrate(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index,
                        const ContactSprings& leaving, ContactSprings& arrived) = 0;
+  // At each neighbour rebuild, before leaves() and migrate (a collective): the parts may be moved
+  // so that the ranks own about as many grains as the bed changes (g: this rank's grains).
+  virtual void rebalance(const Grains& g) = 0;
   // Whether an owned grain at x leaves this rank's part at the next migrate.
   virtual bool leaves(real x) const = 0;
   // Appends the ghosts (the other ranks' grains within the halo of this rank's part, as they are

@@ -53,6 +53,7 @@ void Simulation::rebuild_neighbors(bool sort) {
 void Simulation::rebuild_distributed(bool sort) {
   // The springs of the pairs of the grains that leave go with them (most rebuilds move none).
   ContactSprings leaving, arrived;
+  domain_->rebalance(g_);  // (before the grains that leave are known: a moved face sends some)
   std::vector<std::uint8_t> leaves(g_.size(), 0);  // the ghosts stay 0: their owners send them
   bool any_leaves = false;
   for (std::size_t i = 0; i < g_.owned(); ++i) any_leaves |= (leaves[i] = domain_->leaves(g_.x[i])) != 0;

@@ -115,6 +115,49 @@ void SlabDomain::choose_bounds(const Grains& g) {
     for (int r = 1; r < size_; ++r) bounds_[static_cast<std::size_t>(r)] = lx_ * static_cast<real>(r) / static_cast<real>(size_);
 }
 
+void SlabDomain::rebalance(const Grains& g) {
+  if (!distributed_ || tolerance_ < 0) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint64_t mine = g.owned();
+  std::vector<std::uint64_t> counts(static_cast<std::size_t>(size_));
+  MPI_Allgather(&mine, 1, MPI_UINT64_T, counts.data(), 1, MPI_UINT64_T, comm_);
+  std::uint64_t total = 0, most = 0;
+  for (const std::uint64_t c : counts) total += c, most = std::max(most, c);
+  const double mean = static_cast<double>(total) / size_;
+  if (total == 0 || static_cast<double>(most) <= (1 + tolerance_) * mean) {
+    traffic_.collective_seconds += seconds_since(t0);
+    return;
+  }
+  // Every rank's grains along x, in bins of a quarter halo (integer counts: the same sum on every
+  // rank), and the faces where the running count reaches r total / P.
+  const auto bins = static_cast<std::size_t>(std::clamp(std::ceil(lx_ / (halo_ / 4)), 16.0, 65536.0));
+  const real width = lx_ / static_cast<real>(bins);
+  std::vector<std::uint64_t> hist(bins, 0);
+  for (std::size_t i = 0; i < g.owned(); ++i)
+    ++hist[std::min(bins - 1, static_cast<std::size_t>(std::max<real>(0, g.x[i] / width)))];
+  MPI_Allreduce(MPI_IN_PLACE, hist.data(), mpi_count(bins), MPI_UINT64_T, MPI_SUM, comm_);
+  std::vector<real> faces = bounds_;
+  std::size_t j = 0;
+  double below = 0;  // grains in bins [0, j)
+  for (int r = 1; r < size_; ++r) {
+    const double target = mean * r;
+    while (j < bins && below + static_cast<double>(hist[j]) < target) below += static_cast<double>(hist[j++]);
+    const real want = j < bins ? width * (static_cast<real>(j) + static_cast<real>((target - below) /
+                                                                                   std::max<double>(1, hist[j])))
+                               : lx_;
+    const auto f = static_cast<std::size_t>(r);
+    const real step = real(0.25) * std::min(bounds_[f] - bounds_[f - 1], bounds_[f + 1] - bounds_[f]);
+    faces[f] = std::clamp(want, bounds_[f] - step, bounds_[f] + step);
+  }
+  bool narrow = false;
+  for (std::size_t f = 0; f + 1 < faces.size(); ++f) narrow |= faces[f + 1] - faces[f] < 2 * halo_;
+  if (!narrow) {  // (the same decision on every rank: the same numbers)
+    bounds_ = std::move(faces);
+    ++traffic_.rebalances;
+  }
+  traffic_.collective_seconds += seconds_since(t0);
+}
+
 void SlabDomain::exchange(bool known_sizes) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!known_sizes) {

@@ -1,8 +1,11 @@
 // A domain decomposition along x: one slab per MPI rank (engine/domain.hpp says what a domain does).
 //
-// Rank r owns the grains with bounds()[r] <= x < bounds()[r + 1]; the slabs are chosen once, from
-// the initial grains, so that each holds as many grains as the others (and at least twice the
-// halo wide). Its ghosts are the grains of its two neighbours (r - 1 and r + 1, periodic) within
+// Rank r owns the grains with bounds()[r] <= x < bounds()[r + 1]; the slabs are chosen from the
+// initial grains so that each holds as many grains as the others (and at least twice the halo
+// wide), and rebalanced at a neighbour rebuild when a rank owns more than (1 + tolerance) times
+// the mean: the faces move towards equal counts (from a histogram of every rank's grains along
+// x), each by at most a quarter of the narrower slab beside it, so that a grain only ever moves to
+// a neighbour. Its ghosts are the grains of its two neighbours (r - 1 and r + 1, periodic) within
 // the halo of its faces, made anew at every neighbour rebuild (when a grain anywhere moved more
 // than its skin/2) and updated every step in between; grains that left a slab move to the
 // neighbour at the same rebuild, with their floor springs and the springs of their pairs (the new
@@ -32,6 +35,9 @@ class SlabDomain final : public Domain {
   SlabDomain& operator=(const SlabDomain&) = delete;
 
   void configure(real lx, real halo) override;
+  void rebalance(const Grains& g) override;
+  // The imbalance that triggers a rebalance (default 0.05); negative: never.
+  void set_rebalance_tolerance(real t) { tolerance_ = t; }
   void migrate(Grains& g, std::vector<real>& wall, std::vector<std::uint32_t>& new_index, const ContactSprings& leaving,
                ContactSprings& arrived) override;
   bool leaves(real x) const override { return distributed_ && owner_of(x) != rank_; }
@@ -59,6 +65,7 @@ class SlabDomain final : public Domain {
     std::uint64_t messages = 0, bytes = 0;
     std::uint64_t from_left = 0, from_right = 0;  // grains that moved in from each neighbour's slab
     double exchange_seconds = 0, collective_seconds = 0;
+    std::uint64_t rebalances = 0;  // times the faces moved
   };
   const Traffic& traffic() const { return traffic_; }
 
@@ -74,7 +81,7 @@ class SlabDomain final : public Domain {
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   int rank_ = 0, size_ = 1, left_ = 0, right_ = 0;
-  real lx_ = 0, halo_ = 0;
+  real lx_ = 0, halo_ = 0, tolerance_ = 0.05;
   std::vector<real> bounds_;
   bool distributed_ = false;
   std::vector<double> to_left_, to_right_, from_left_, from_right_, springs_left_, springs_right_;

@@ -174,8 +174,12 @@ std::string first_difference(const std::string& a, const std::string& b) {
 // One run being stepped: the simulation, its output, the analyzers and the triggers.
 class Driver {
  public:
-  Driver(const Config& cfg, std::string dir, std::string toml)
-      : cfg_(cfg), dir_(std::move(dir)), toml_(std::move(toml)), domain_(make_domain()), root_(world_rank() == 0) {
+  Driver(const Config& cfg, std::string dir, std::string toml, bool several_ranks)
+      : cfg_(cfg),
+        dir_(std::move(dir)),
+        toml_(std::move(toml)),
+        domain_(several_ranks ? make_domain() : nullptr),
+        root_(world_rank() == 0) {
     res_.dir = dir_;
     res_.run_file = (fs::path(dir_) / "run.h5").string();
     res_.bed_file = (fs::path(dir_) / "bed.h5").string();
@@ -207,7 +211,7 @@ class Driver {
                      : "");
     }
     if (root_) out_ = std::make_unique<RunOutput>(res_.run_file, toml_, columns());
-    make_analyzers();
+    make_analyzers(true);
     follow_reorders();
     checker_.emplace(cfg_, *sim_);
     checker_->scan(*sim_);
@@ -233,9 +237,24 @@ class Driver {
     bed_.phi_b = driver.get_real("phi_b");
     bed_.surface = driver.get_real("bed_surface");
     if (root_) out_ = std::make_unique<RunOutput>(res_.run_file, toml_, columns(), root.group("run_output"));
-    make_analyzers();
+    make_analyzers(false);
     for (const StatePart& p : state_parts()) p.load(parts.group(p.name));
-    sim_->restore_collisions(simulation);  // after the recorders' constructors, which may clear the log
+    // Several ranks see the grains in id order; the recorders' per-grain state was saved in the
+    // order of the checkpoint's grains (a serial run's own order, when it wrote it).
+    if (domain_ && root_) {
+      const std::vector<std::uint64_t> saved = simulation.group("grains").get_uints("id");
+      std::unordered_map<std::uint64_t, std::uint32_t> at;
+      for (std::size_t k = 0; k < saved.size(); ++k) at[saved[k]] = static_cast<std::uint32_t>(k);
+      std::vector<std::uint32_t> order(view_grains().size());
+      bool identity = true;
+      for (std::size_t k = 0; k < order.size(); ++k) {
+        order[k] = at.at(view_grains().id[k]);
+        identity &= order[k] == k;
+      }
+      if (!identity)
+        for (const auto& a : analyzers_) a->reorder(order);
+    }
+    sim_->restore_collisions(simulation);  // (one rank; with a domain the constructor restored each rank's)
     follow_reorders();
     checker_.emplace(cfg_, *sim_);
     checker_->scan(*sim_);
@@ -434,12 +453,13 @@ class Driver {
 
   // The analyzers of this run, in the order they record and finish. A new diagnostic is one more
   // line here (run/analyzer.hpp).
-  // Several ranks: they live on rank 0 only.
-  void make_analyzers() {
+  // Several ranks: they live on rank 0 only. fresh: a new run (a resumed one keeps the
+  // collision log of its checkpoint).
+  void make_analyzers(bool fresh) {
     const bool transport = cfg_.wind.enabled && cfg_.diagnostics.enabled;
     if (transport) {  // (the diagnostics' collision log, on every rank)
       sim_->log_collisions(cfg_.diagnostics.collision_speed);
-      sim_->clear_collisions();
+      if (fresh) sim_->clear_collisions();
     }
     if (!root_) return;
     if (!tracked_.empty()) out_->set_tracks(cfg_.output.track);
@@ -736,7 +756,7 @@ std::size_t make_bed(const Config& cfg, const std::string& path) {
 
 struct RunSession::Impl {
   Impl(const Config& c, const std::string& dir, std::string toml, const RunHooks& h)
-      : cfg(c), hooks(h), driver(cfg, dir, std::move(toml)) {}
+      : cfg(c), hooks(h), driver(cfg, dir, std::move(toml), h.several_ranks) {}
   const Config cfg;  // (the driver keeps a reference to it)
   const RunHooks hooks;
   Driver driver;
@@ -746,9 +766,21 @@ struct RunSession::Impl {
 RunSession::RunSession(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 RunSession::~RunSession() = default;
 
+namespace {
+// A caller that runs on one rank (the Python interface) in a process started on several (by
+// mpi4py, say) would run the whole case on each: refused.
+void check_ranks(const RunHooks& hooks) {
+  if (!hooks.several_ranks && world_size() > 1)
+    throw std::runtime_error(fmt::format("this process is one of {} MPI ranks, and a run started here runs on one rank "
+                                         "only: run `mpirun -np N ripples run CASE` for a run across ranks",
+                                         world_size()));
+}
+}  // namespace
+
 // Several ranks: every rank builds the same bed (a poured bed settles on each); rank 0 writes the
 // files, and a failure there stops every rank (the CLI's abort_all).
 std::unique_ptr<RunSession> RunSession::start(const Config& cfg, const RunHooks& hooks) {
+  check_ranks(hooks);
   const std::string dir = cfg.output.dir;
   const bool root = world_rank() == 0;
   const std::string toml = to_toml(cfg);
@@ -856,6 +888,7 @@ ResumeCheck check_resume(const Config& cfg) {
 
 std::unique_ptr<RunSession> RunSession::resume(const std::string& dir, std::optional<real> duration,
                                                const RunHooks& hooks) {
+  check_ranks(hooks);
   const fs::path folder(dir);
   const ResumeInputs in = read_resume(dir, duration);
   const Config& cfg = in.cfg;

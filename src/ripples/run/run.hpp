@@ -37,6 +37,9 @@ struct RunHooks {
   // Called every 0.1 sqrt(d/g) while a poured bed settles, before the run's first step (the
   // Python interface checks for Ctrl-C there; what it throws stops the run).
   std::function<void()> while_settling;
+  // true: under mpirun with several ranks, decompose the run over them (the command line).
+  // false: the caller runs on one rank, and a process started on several is refused.
+  bool several_ranks = false;
 };
 
 // Builds (or loads) the bed, saves it as <dir>/bed.h5 with the effective configuration as

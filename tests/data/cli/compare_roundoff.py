@@ -2,8 +2,10 @@
 """Compares two run folders of the same case to round-off: a run on several MPI ranks against
 the serial one, or a run resumed on another rank count. run.h5 must hold the same datasets with
 the same shapes; the numbers must agree to a relative (and absolute, near zero) tolerance; the
-contact counts and the step numbers exactly. Snapshots and tracks are matched by grain id (several
-ranks write the grains in id order, a serial run in its own sorted order). final_bed.h5 and
+step numbers exactly. Snapshots and tracks are matched by grain id (several
+ranks write the grains in id order, a serial run in its own sorted order). The contact counts may
+differ by 2 (a pair at the edge of touching; a decomposition that counts pairs twice is off by
+hundreds). final_bed.h5 and
 summary.toml, when present, must be present in both.
 Exit 0 if they agree, 1 with the first disagreements listed otherwise.
 Usage: compare_roundoff.py REF_DIR TEST_DIR [RTOL]"""
@@ -16,7 +18,8 @@ import numpy as np
 # Datasets that hold whole-run fits or error estimates of few samples, or a dominant mode chosen
 # among near-equal ones: a round-off difference may move them by more than round-off.
 SKIP_PREFIXES = ("bed_analysis/summary", "diagnostics/summary", "config")
-EXACT = ("timeseries/contacts", "timeseries/step")
+EXACT = ("timeseries/step",)
+COUNTS = {"timeseries/contacts": 2}
 
 
 def datasets(f):
@@ -52,6 +55,10 @@ def main():
             group = name.rsplit("/", 1)[0]
             if f"{group}/id" in da:
                 x, y = by_id(x, da[f"{group}/id"][()]), by_id(y, db[f"{group}/id"][()])
+        if name in COUNTS:
+            if np.max(np.abs(x - y)) > COUNTS[name]:
+                problems.append(f"{name}: differs by more than {COUNTS[name]} (first at {np.argmax(np.abs(x - y) > 2)})")
+            continue
         if name in EXACT or x.dtype.kind in "iub":
             if not np.array_equal(x, y):
                 problems.append(f"{name}: not equal (first at {np.argmax(x != y)})")
