@@ -41,6 +41,11 @@ void BedRecorder::load_state(const StateIn& s) {
   t_ = s.get_reals("time");
   z_ = s.get_lists("profiles");
   if (z_.size() != t_.size()) s.fail("profiles and time differ in length");
+  // The fits at the end of the run (speed, growth rate) need increasing times.
+  for (std::size_t i = 0; i < t_.size(); ++i)
+    if (!std::isfinite(t_[i]) || (i > 0 && !(t_[i] > t_[i - 1])))
+      s.fail(fmt::format("time[{}] = {} does not follow time[{}] = {}: the profiles' times must increase", i, t_[i],
+                         i == 0 ? 0 : i - 1, i == 0 ? real(0) : t_[i - 1]));
   // Each profile is the wind's bed elevation, one value a column (fluid/wind.cpp): the fits at the
   // end of the run compare them column by column.
   const auto columns = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(cfg_.domain.lx / cfg_.wind.bed_dx)));
