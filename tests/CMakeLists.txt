@@ -79,7 +79,7 @@ if(RIPPLES_MPI)
                    ${CMAKE_CURRENT_SOURCE_DIR}/data ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi.run_commands PROPERTIES TIMEOUT 300 LABELS mpi
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
-  # q_s over 60 sqrt(d/g) on 2 ranks against the serial run, errors from 8 independent beds.
+  # q_s over 40 sqrt(d/g) on 2 ranks against the serial run, errors from 8 independent beds.
   add_test(NAME mpi.long_horizon_q_s
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/long_horizon.sh $<TARGET_FILE:ripples>
                    ${CMAKE_CURRENT_SOURCE_DIR}/data ${MPIEXEC_EXECUTABLE})
