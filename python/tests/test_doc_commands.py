@@ -32,7 +32,7 @@ ELSEWHERE = {
     "bash bench/paper_case.sh": "a benchmark (make bench-paper)",
     "bash bench/run_bed45k.sh": "a benchmark (make bench)",
     "bash bench/run_mpi.sh": "a benchmark: timings, not checks (its programs are tests/mpi's engine)",
-    "mpirun -np": "ctest mpi.commands_refuse_ranks (the commands refuse several ranks) and tests/mpi",
+    "mpirun -np": "ctest mpi.run_commands (tests/mpi/run_commands.sh: ripples run and resume on 2-4 ranks) and tests/mpi",
     "scripts/bed_pairs.py": "make validate (needs runs on several beds: validation/)",
     "scripts/coupling_scan_table.py": "make validate (needs the coupling scans of validation/)",
 }
