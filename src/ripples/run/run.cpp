@@ -201,7 +201,7 @@ class Driver {
       sim_->enable_wind(wind_settings(cfg_.wind), bed_.phi_b, bed_.surface);
       const WindParams& w = sim_->wind()->params();
       if (root_)
-      fmt::print(stderr, "[wind] s = {:.6g}, R = {:.4g}, u_* = {:.4g} sqrt(g d) (Shields {:.4g}), rho_f = {:.4g} m/d^3, "
+        fmt::print(stderr, "[wind] s = {:.6g}, R = {:.4g}, u_* = {:.4g} sqrt(g d) (Shields {:.4g}), rho_f = {:.4g} m/d^3, "
                  "nu = {:.4g} d sqrt(g d), phi_b = {:.3f}, bed surface at {:.2f} d{}\n",
                  w.density_ratio, w.reynolds, w.u_star, w.shields(), w.rho_f(), w.nu(), bed_.phi_b, bed_.surface,
                  cfg_.wind.ramp_time > 0 ? fmt::format(", ramped over {} sqrt(d/g)", cfg_.wind.ramp_time)
@@ -281,11 +281,10 @@ class Driver {
     const std::uint64_t nsteps = steps_total();
     const std::size_t n_grains = grain_count_;
     const std::string ranks = domain_ ? fmt::format(" on {} ranks", domain_->ranks()) : "";
-    if (!root_) {
-    } else if (resumed)
+    if (root_ && resumed)
       fmt::print(stderr, "[resume] {} grains{}, dt = {:.4g} sqrt(d/g), from t = {:.6g} (step {}) to t = {} ({} steps)\n",
                  n_grains, ranks, dt, sim_->time(), sim_->step_count(), cfg_.time.duration, nsteps);
-    else
+    if (root_ && !resumed)
       fmt::print(stderr, "[run] {} grains{}, dt = {:.4g} sqrt(d/g), {} steps to t = {}\n", n_grains, ranks, dt, nsteps,
                  cfg_.time.duration);
     if (root_ && cfg_.neighbor.skin_max > cfg_.neighbor.skin && sim_->params().skin_max < cfg_.neighbor.skin_max)
