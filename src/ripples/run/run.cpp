@@ -929,15 +929,15 @@ const Config& RunSession::config() const { return impl_->cfg; }
 real RunSession::phi_b() const { return impl_->driver.bed_phi_b(); }
 
 RunResult run_case(const Config& cfg, const RunHooks& hooks) {
-  const auto session = RunSession::start(cfg, hooks);
-  session->advance(session->last_step());
-  return session->finish();
+  const auto run = RunSession::start(cfg, hooks);
+  run->advance(run->last_step());
+  return run->finish();
 }
 
 RunResult resume_case(const std::string& dir, std::optional<real> duration, const RunHooks& hooks) {
-  const auto session = RunSession::resume(dir, duration, hooks);
-  session->advance(session->last_step());
-  return session->finish();
+  const auto run = RunSession::resume(dir, duration, hooks);
+  run->advance(run->last_step());
+  return run->finish();
 }
 
 
